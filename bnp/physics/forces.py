@@ -1,0 +1,70 @@
+"""Section III: the segregation forces on an intruder and the BNP/RBNP criterion.
+
+All forces are in units of m_s g (eq. sforce1 divided by m_s g). With R = r_l/r_s, V_l/V_s = R^d and
+m_l/m_s = (rho_l/rho_s) R^d.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["mass_ratio_from_density", "density_ratio_from_mass", "segregation_forces", "net_force",
+           "regime", "unsteady_forces"]
+
+
+def mass_ratio_from_density(density_ratio, size_ratio, dimension):
+    """m_l/m_s = (rho_l/rho_s) (r_l/r_s)^d."""
+    return np.asarray(density_ratio, dtype=float) * np.asarray(size_ratio, dtype=float) ** dimension
+
+
+def density_ratio_from_mass(mass_ratio, size_ratio, dimension):
+    """rho_l/rho_s = (m_l/m_s) (r_l/r_s)^(-d)."""
+    return np.asarray(mass_ratio, dtype=float) / np.asarray(size_ratio, dtype=float) ** dimension
+
+
+def net_force(Z_ratio, T_ratio, mass_ratio):
+    """The net gravitational force of eq. (dynamics) and eq. (SegCrit), in m_s g:  (Z_l/Z_s)(T_l/T_s) - m_l/m_s."""
+    return Z_ratio * T_ratio - mass_ratio
+
+
+def segregation_forces(Z_ratio, T_ratio, size_ratio, mass_ratio, dimension):
+    """The four parts of the net gravitational force, eq. (sforce1), in units of m_s g.
+
+    Returns a dict with
+      - ``F_A``   Archimedean buoyancy  (rho_s - rho_l) V_l g      = R^d - m_l/m_s
+      - ``F_T``   pseudo-thermal buoyancy  m_s (T_l/T_s - 1) Z_l/Z_s g
+      - ``F_st``  static (compressive) geometric force  -m_s (V_l/V_s - 1) g  (eq. STen)
+      - ``F_dyn`` dynamic (tensile) geometric force  m_s (Z_l/Z_s - 1) g      (eq. DTen)
+      - ``F_b`` = F_A + F_T, ``F_ge`` = F_st + F_dyn, and
+      - ``F_net`` computed directly as (Z_l/Z_s)(T_l/T_s) - m_l/m_s (no cancellation near a threshold);
+        F_b + F_ge equals it to round-off.
+    """
+    volume_ratio = np.asarray(size_ratio, dtype=float) ** dimension
+    F_A = volume_ratio - mass_ratio
+    F_T = Z_ratio * (T_ratio - 1.0)
+    F_st = 1.0 - volume_ratio
+    F_dyn = Z_ratio - 1.0
+    return {
+        "F_A": F_A, "F_T": F_T, "F_st": F_st, "F_dyn": F_dyn,
+        "F_b": F_A + F_T, "F_ge": F_st + F_dyn, "F_net": net_force(Z_ratio, T_ratio, mass_ratio),
+    }
+
+
+def regime(F_net):
+    """Criterion (SegCrit) as a code: +1 where the intruder rises (BNP, F_net > 0), -1 where it sinks
+    (RBNP, F_net < 0), 0 exactly on the threshold, NaN where F_net is NaN (float, so NaN stays NaN)."""
+    return np.sign(np.asarray(F_net, dtype=float))
+
+
+def unsteady_forces(forces, dus_dt):
+    """The added-mass (unsteady) forces of eq. (usforce1): each gravitational part with g replaced by du_s/dt.
+
+    ``forces`` is the dict of :func:`segregation_forces` (in m_s g); ``dus_dt`` the bed acceleration in units of g.
+    In the vibrated bed of Section V, du_s/dt = A omega^2 sin(omega t), i.e. ``dus_dt = Gamma * sin(t)`` (reading 3).
+    Returns ``tF_am`` (added mass), ``tF_am_T`` (thermal analogue), ``tF_am_st`` and ``tF_am_dyn`` (the geometric
+    analogues) and their sum ``tF`` (in m_s g).
+    """
+    out = {"tF_am": forces["F_A"] * dus_dt, "tF_am_T": forces["F_T"] * dus_dt,
+           "tF_am_st": forces["F_st"] * dus_dt, "tF_am_dyn": forces["F_dyn"] * dus_dt}
+    out["tF"] = forces["F_net"] * dus_dt
+    return out

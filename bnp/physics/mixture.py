@@ -1,0 +1,95 @@
+"""Section II of the paper: the binary mixture, its contact values and compressibility factors.
+
+Species are ``l`` (large, the intruders) and ``s`` (small, the bed). Size ratios R_ij = r_i / r_j, so with
+``size_ratio`` R = r_l / r_s: R_ll = R_ss = 1, R_ls = R, R_sl = 1 / R. All functions broadcast over NumPy arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "species_volume_fractions",
+    "radial_distribution_contact",
+    "contact_values",
+    "enskog_K",
+    "enskog_K_all",
+    "compressibility_factors",
+]
+
+
+def species_volume_fractions(phi, phi_ratio):
+    """Split the total volume fraction phi = phi_l + phi_s given phi_ratio = phi_l / phi_s.
+
+    Returns ``(phi_l, phi_s)``. ``phi_ratio = 0`` is the exact tracer limit (phi_l = 0).
+    """
+    phi = np.asarray(phi, dtype=float)
+    q = np.asarray(phi_ratio, dtype=float)
+    phi_s = phi / (1.0 + q)
+    return phi_s * q, phi_s
+
+
+def radial_distribution_contact(phi_l, phi_s, R_il, R_is, R_ij, dimension):
+    """Contact value chi_ij of the pair distribution function, eqs. (chi) of Section II.B.
+
+    Disks (d = 2, eq. for disks after ref. [MCSL71])::
+
+        chi_ij = 1/(1-phi) + 9/8 * xi / ((1+R_ij)(1-phi)^2)
+
+    spheres (d = 3)::
+
+        chi_ij = 1/(1-phi) + xi / ((1+R_ij)(1-phi)^2) * [3 + 2 xi / ((1+R_ij)(1-phi))]
+
+    with xi = phi_l R_il + phi_s R_is and phi = phi_l + phi_s. For one species both reduce to the elastic
+    Henderson (disks) and Carnahan-Starling (spheres) values; the sphere form is the BMCSL contact value.
+
+    Parameters are the species volume fractions and the three size ratios R_il = r_i/r_l, R_is = r_i/r_s,
+    R_ij = r_i/r_j of the pair (i, j).
+    """
+    phi = phi_l + phi_s
+    one_minus = 1.0 - phi
+    x = (phi_l * R_il + phi_s * R_is) / ((1.0 + R_ij) * one_minus)
+    if dimension == 2:
+        return (1.0 + 9.0 / 8.0 * x) / one_minus
+    if dimension == 3:
+        return (1.0 + x * (3.0 + 2.0 * x)) / one_minus
+    raise ValueError(f"dimension = {dimension!r} is not allowed; allowed: 2 (disks) or 3 (spheres)")
+
+
+def contact_values(phi_l, phi_s, size_ratio, dimension):
+    """The three distinct contact values ``(chi_ll, chi_ls, chi_ss)`` of eqs. (chi).
+
+    chi_sl equals chi_ls identically (the formula is symmetric in i, j); it is computed through the (l, s)
+    branch only. ``radial_distribution_contact`` with the (s, l) ratios gives the same value to round-off.
+    """
+    R = np.asarray(size_ratio, dtype=float)
+    inv = 1.0 / R
+    chi_ll = radial_distribution_contact(phi_l, phi_s, 1.0, R, 1.0, dimension)
+    chi_ls = radial_distribution_contact(phi_l, phi_s, 1.0, R, R, dimension)
+    chi_ss = radial_distribution_contact(phi_l, phi_s, inv, 1.0, 1.0, dimension)
+    return chi_ll, chi_ls, chi_ss
+
+
+def enskog_K(phi_j, chi_ij, R_ij, dimension):
+    """K_ij = 1/2 phi_j chi_ij (1 + R_ij)^d, the collisional factor in Z_i (Section II.B, after eq. eqn_state)."""
+    return 0.5 * phi_j * chi_ij * (1.0 + R_ij) ** dimension
+
+
+def enskog_K_all(phi_l, phi_s, size_ratio, chi_ll, chi_ls, chi_ss, dimension):
+    """``(K_ll, K_ls, K_sl, K_ss)`` for the pair of species."""
+    R = np.asarray(size_ratio, dtype=float)
+    K_ll = enskog_K(phi_l, chi_ll, 1.0, dimension)
+    K_ls = enskog_K(phi_s, chi_ls, R, dimension)
+    K_sl = enskog_K(phi_l, chi_ls, 1.0 / R, dimension)
+    K_ss = enskog_K(phi_s, chi_ss, 1.0, dimension)
+    return K_ll, K_ls, K_sl, K_ss
+
+
+def compressibility_factors(phi_l, phi_s, size_ratio, chi_ll, chi_ls, chi_ss, dimension):
+    """Z_i = 1 + sum_j K_ij of the equation of state p_i = n_i Z_i T_i (eq. eqn_state). Returns ``(Z_l, Z_s)``.
+
+    For one species Z = 1 + 4 phi chi (spheres) and 1 + 2 phi chi (disks), the elastic Enskog values.
+    Z_l / Z_s depends on volume fractions and sizes only, never on the masses.
+    """
+    K_ll, K_ls, K_sl, K_ss = enskog_K_all(phi_l, phi_s, size_ratio, chi_ll, chi_ls, chi_ss, dimension)
+    return 1.0 + K_ll + K_ls, 1.0 + K_sl + K_ss

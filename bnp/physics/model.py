@@ -1,0 +1,53 @@
+"""The whole model at every point of broadcast arrays: Sections II-V composed, in the order the paper derives them.
+
+:func:`evaluate_arrays` is the kernel behind :func:`bnp.evaluate` (which adds names, units and xarray); it takes
+plain float arrays that broadcast against each other and returns plain arrays. No I/O, no metadata.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import dynamics, forces, mixture, temperature
+
+#: names of the kernel's outputs, in order
+OUTPUTS = ("T_ratio", "Z_l", "Z_s", "chi_ll", "chi_ls", "chi_ss", "F_A", "F_T", "F_st", "F_dyn", "F_b", "F_ge",
+           "F_net", "alpha", "beta", "T_bed", "u_rel", "rise_time", "regime", "mass_ratio", "density_ratio")
+
+
+def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=None,
+                    dimension=3, equipartition=False, drag_prefactor=dynamics.DRAG_PREFACTOR, Gamma=5.0,
+                    amplitude_ratio=0.01, bed_height=10.0):
+    """Evaluate every output of :data:`OUTPUTS` (exactly one of ``density_ratio``, ``mass_ratio``).
+
+    Inputs are assumed valid (``bnp.evaluate`` checks them). Returns a dict of float64 arrays of the broadcast
+    shape of all inputs.
+    """
+    d = dimension
+    if mass_ratio is None:
+        mass_ratio = forces.mass_ratio_from_density(density_ratio, size_ratio, d)
+    else:
+        density_ratio = forces.density_ratio_from_mass(mass_ratio, size_ratio, d)
+    phi_l, phi_s = mixture.species_volume_fractions(phi, phi_ratio)
+    chi_ll, chi_ls, chi_ss = mixture.contact_values(phi_l, phi_s, size_ratio, d)
+    Z_l, Z_s = mixture.compressibility_factors(phi_l, phi_s, size_ratio, chi_ll, chi_ls, chi_ss, d)
+    Z_ratio = Z_l / Z_s
+    if equipartition:
+        T_ratio = np.ones(np.broadcast_shapes(np.shape(Z_ratio), np.shape(mass_ratio)))
+    else:
+        C = temperature.gratio_coefficients(phi_l, phi_s, size_ratio, mass_ratio, chi_ll, chi_ls, chi_ss,
+                                            e_ll, e_ls, e_ss, d)
+        T_ratio = temperature.temperature_ratio(*C, mass_ratio)
+    out = forces.segregation_forces(Z_ratio, T_ratio, size_ratio, mass_ratio, d)
+    a = dynamics.alpha(mass_ratio, Z_ratio, T_ratio)
+    T_bed = dynamics.bed_temperature(phi_s, bed_height, size_ratio, e_ss)
+    b = dynamics.beta(dynamics.beta_0(phi_s, chi_ls, size_ratio, mass_ratio, d, drag_prefactor),
+                      amplitude_ratio, T_bed)
+    out.update(
+        T_ratio=T_ratio, Z_l=Z_l, Z_s=Z_s, chi_ll=chi_ll, chi_ls=chi_ls, chi_ss=chi_ss, alpha=a, beta=b,
+        T_bed=T_bed, u_rel=dynamics.steady_velocity(a, b, Gamma),
+        rise_time=dynamics.rise_time(a, b, Gamma, amplitude_ratio), regime=forces.regime(out["F_net"]),
+        mass_ratio=mass_ratio, density_ratio=density_ratio,
+    )
+    shape = np.broadcast_shapes(*(np.shape(v) for v in out.values()))
+    return {name: np.broadcast_to(np.asarray(out[name], dtype=float), shape) for name in OUTPUTS}
