@@ -1,9 +1,12 @@
 """bnp: the kinetic theory of (reverse) Brazil-nut segregation of Alam, Trujillo & Herrmann (2006) as a tool."""
 
-from .model import evaluate
-
 __version__ = "0.1.0"
 #: bumped whenever a change alters any computed number (it enters the cache keys of stored cubes)
 MODEL_VERSION = "1"
 
-__all__ = ["evaluate", "__version__", "MODEL_VERSION"]
+from .model import evaluate  # noqa: E402
+from .spec import load_spec  # noqa: E402
+from .store import open_cube  # noqa: E402
+from .study import run_study  # noqa: E402
+
+__all__ = ["evaluate", "load_spec", "open_cube", "run_study", "__version__", "MODEL_VERSION"]

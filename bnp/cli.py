@@ -8,8 +8,96 @@ import sys
 from . import __version__
 
 
+def threading_is_main() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
 class UsageError(Exception):
     """Bad input from the user: printed as one line, exit status 2."""
+
+
+def _say(args):
+    return (lambda msg: None) if getattr(args, "quiet", False) else (lambda msg: print(msg, file=sys.stderr))
+
+
+def _run(args) -> int:
+    from .study import default_spec, run_study
+
+    from .spec import load_spec
+
+    spec = load_spec(args.spec) if args.spec else default_spec()
+    progress = False if args.quiet else None
+    path = run_study(spec, store=args.store, scheduler=args.scheduler, force=args.force, progress=progress,
+                     log=_say(args))
+    print(path)
+    return 0
+
+
+def _ls(args) -> int:
+    import xarray as xr
+
+    from .store import cube_files, store_dir
+
+    files = cube_files(args.store)
+    if not files:
+        print(f"no cubes in {store_dir(args.store)}")
+        return 0
+    rows = [("name", "dimensions", "variables", "created", "hash", "file")]
+    for f in files:
+        try:
+            with xr.open_dataset(f, engine="netcdf4") as ds:
+                dims = " x ".join(f"{d}:{n}" for d, n in ds.sizes.items()) or "one point"
+                names = list(ds.data_vars)
+                shown = ", ".join(names) if len(names) <= 4 else f"{len(names)} ({', '.join(names[:3])}, ...)"
+                rows.append((ds.attrs.get("study", "?"), dims, shown, ds.attrs.get("created", "?"),
+                             ds.attrs.get("spec_hash", "?"), f.name))
+        except OSError as exc:
+            rows.append((f.name, "unreadable", str(exc), "", "", f.name))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    return 0
+
+
+def _show(args) -> int:
+    from .store import open_cube, resolve
+
+    path = resolve(args.cube, args.store)
+    ds = open_cube(path)
+    print(f"cube: {path}")
+    print(ds)
+    print("\nprovenance:")
+    for key in ("study", "title", "created", "spec_hash", "spec_path", "bnp_version", "model_version", "history"):
+        print(f"  {key}: {ds.attrs.get(key, '')}")
+    print("  versions: " + ", ".join(f"{k[8:]} {v}" for k, v in ds.attrs.items() if k.startswith("version_")))
+    print("\nspec:\n" + "\n".join("  " + line for line in ds.attrs.get("spec_text", "").splitlines()))
+    return 0
+
+
+def _query(args) -> int:
+    from .query import parse_selection, query, to_csv, to_table
+    from .store import open_cube
+
+    ds = open_cube(args.cube, args.store)
+    subset, notes = query(ds, parse_selection(args.sel), args.var, args.method)
+    for note in notes:
+        print(f"bnp query: {note}", file=sys.stderr)
+    if args.format == "netcdf":
+        if not args.output:
+            raise UsageError("--format netcdf needs -o FILE")
+        subset.load().to_netcdf(args.output)
+        print(args.output)
+        return 0
+    text = to_table(subset.load()) if args.format == "table" else to_csv(subset.load())
+    if args.output:
+        with open(args.output, "w", encoding="utf-8") as fh:
+            fh.write(text if text.endswith("\n") else text + "\n")
+        print(args.output)
+    else:
+        print(text)
+    return 0
 
 
 def _point(args) -> int:
@@ -51,14 +139,63 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--amplitude-ratio", dest="amplitude_ratio", type=float, default=0.01)
     p.add_argument("--bed-height", dest="bed_height", type=float, default=10.0)
     p.set_defaults(func=_point)
+
+    store_help = "store folder (default: $BNP_STORE, else ./store)"
+    p = sub.add_parser("run", help="compute a study spec into a cube (no SPEC: the embedded default study)")
+    p.add_argument("spec", nargs="?", help="a study spec (TOML); default: the embedded reverse-buoyancy study")
+    p.add_argument("--store", help=store_help)
+    p.add_argument("--scheduler", help="a dask.distributed scheduler address, tcp://HOST:PORT (default: local threads)")
+    p.add_argument("--force", action="store_true", help="recompute even if the cube exists")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no messages; only the cube path")
+    p.set_defaults(func=_run)
+
+    p = sub.add_parser("ls", help="the cubes in the store")
+    p.add_argument("--store", help=store_help)
+    p.set_defaults(func=_ls)
+
+    p = sub.add_parser("show", help="a cube's structure and provenance")
+    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("--store", help=store_help)
+    p.set_defaults(func=_show)
+
+    p = sub.add_parser("query", help="slice a saved cube")
+    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("--sel", action="append", default=[], metavar="NAME=VALUE", help="select (repeatable)")
+    p.add_argument("--var", nargs="+", metavar="VAR", help="variables to keep (default: all)")
+    p.add_argument("--method", default="nearest", choices=["nearest", "interp"])
+    p.add_argument("--format", default="table", choices=["table", "csv", "netcdf"])
+    p.add_argument("-o", "--output", metavar="OUT", help="write to OUT instead of standard output")
+    p.add_argument("--store", help=store_help)
+    p.set_defaults(func=_query)
     return parser
 
 
+def _terminate(signum, frame):
+    raise KeyboardInterrupt  # so that a write in progress removes its temporary file
+
+
 def main(argv=None) -> int:
+    import signal
+
+    from .spec import SpecError
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    if threading_is_main():
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
+    except SpecError as exc:
+        if args.debug:
+            raise
+        for problem in exc.problems:
+            print(f"bnp {args.command}: {problem}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as exc:
+        if args.debug:
+            raise
+        print(f"bnp {args.command}: {exc.args[0] if exc.args else exc}", file=sys.stderr)
+        return 2
     except (ValueError, UsageError) as exc:
         if args.debug:
             raise

@@ -72,7 +72,9 @@ def evaluate(*, e, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=No
             _kernel, *arrays, kwargs=options, output_core_dims=[[]] * len(OUTPUTS),
             dask="parallelized", output_dtypes=[float] * len(OUTPUTS),
         )
-        ds = xr.Dataset(dict(zip(OUTPUTS, results)))
+        coords = set().union(*(a.coords for a in arrays if isinstance(a, xr.DataArray)))
+        # an input ratio given as a coordinate stays that coordinate (its values are the output's)
+        ds = xr.Dataset({name: r for name, r in zip(OUTPUTS, results) if name not in coords})
         for name in ds.coords:
             if name in ("e", "phi", "phi_ratio", "size_ratio", "density_ratio", "mass_ratio") and \
                     "units" not in ds[name].attrs:

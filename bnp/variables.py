@@ -33,7 +33,7 @@ VARIABLES: dict[str, tuple[str, str]] = {
 
 #: extra attributes of some variables (CF flags, notes a user needs to read a number)
 EXTRA_ATTRS: dict[str, dict[str, object]] = {
-    "regime": {"flag_values": [-1, 0, 1], "flag_meanings": "sinks_RBNP threshold rises_BNP"},
+    "regime": {"flag_values": [-1.0, 0.0, 1.0], "flag_meanings": "sinks_RBNP threshold rises_BNP"},
     "rise_time": {"comment": "time to move one intruder diameter, up or down (sign in regime); inf on a "
                              "threshold or for elastic bed particles"},
     "u_rel": {"comment": "cycle-averaged drift alpha/(beta Gamma); positive rises"},

@@ -136,3 +136,10 @@ def test_properties_over_the_whole_valid_domain(**kw):
     buoyant = v["Z_l"] / v["Z_s"] * v["T_ratio"] / v["mass_ratio"]          # alpha = buoyant - 1: round-off scale
     assert v["alpha"] == pytest.approx(v["F_net"] / v["mass_ratio"], rel=1e-12, abs=1e-14 * (buoyant + 1))
     assert v["mass_ratio"] == pytest.approx(v["density_ratio"] * kw["size_ratio"] ** kw["dimension"], rel=1e-14)
+
+
+def test_outputs_have_the_shape_of_all_inputs_even_where_they_do_not_depend_on_one():
+    """With T_l = T_s and a fixed e_ss nothing depends on e, yet every output spans the e axis."""
+    ds = bnp.evaluate(e=np.array([0.8, 0.9, 1.0])[:, None], e_ss=0.9, size_ratio=2.0,
+                      density_ratio=np.array([0.5, 2.0])[None, :], temperature="equipartition", **TRACER)
+    assert all(ds[v].shape == (3, 2) for v in ds.data_vars)

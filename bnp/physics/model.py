@@ -24,6 +24,8 @@ def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_rat
     shape of all inputs.
     """
     d = dimension
+    inputs = (e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio, mass_ratio, drag_prefactor, Gamma,
+              amplitude_ratio, bed_height)
     if mass_ratio is None:
         mass_ratio = forces.mass_ratio_from_density(density_ratio, size_ratio, d)
     else:
@@ -49,5 +51,6 @@ def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_rat
         rise_time=dynamics.rise_time(a, b, Gamma, amplitude_ratio), regime=forces.regime(out["F_net"]),
         mass_ratio=mass_ratio, density_ratio=density_ratio,
     )
-    shape = np.broadcast_shapes(*(np.shape(v) for v in out.values()))
+    # every output has the shape of all inputs broadcast, also where it does not depend on some of them
+    shape = np.broadcast_shapes(*(np.shape(v) for v in (*inputs, *out.values()) if v is not None))
     return {name: np.broadcast_to(np.asarray(out[name], dtype=float), shape) for name in OUTPUTS}

@@ -1,0 +1,122 @@
+"""A spec's grid as coordinates, chunks, blocks and a lazy (dask-backed) xarray Dataset of the model.
+
+The grid is never materialised: :func:`study_dataset` returns a Dataset whose data variables are dask arrays, one
+task per chunk of the outer product of the axes, evaluated by ``bnp.evaluate`` (``xarray.apply_ufunc``) only when
+a query asks for values. The store writes a cube block by block with :func:`evaluate_block`, the same evaluation
+of the same chunk as one task, so that a block costs one task however many blocks the grid has (cutting a block
+out of the lazy Dataset's graph costs time proportional to the whole graph).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import dask.array as da
+import numpy as np
+import xarray as xr
+
+from .model import evaluate
+from .spec import Spec
+from .variables import attrs_for
+
+
+def chunk_shape(shape: tuple[int, ...], points: int, fixed: dict[int, int] | None = None) -> tuple[int, ...]:
+    """A chunk of at most ``points`` points, as even as the shape allows (halving the longest side until it fits);
+    ``fixed`` sets the chunk length of some axes (by position) as the user asked."""
+    fixed = fixed or {}
+    chunk = [min(fixed.get(i, n), n) for i, n in enumerate(shape)]
+    free = [i for i in range(len(shape)) if i not in fixed]
+    while math.prod(chunk) > points and any(chunk[i] > 1 for i in free):
+        i = max((i for i in free if chunk[i] > 1), key=lambda i: chunk[i])
+        chunk[i] = math.ceil(chunk[i] / 2)
+    return tuple(chunk)
+
+
+def study_chunks(spec: Spec) -> tuple[int, ...]:
+    """Chunk lengths along ``spec.dims`` (also the netCDF chunking of the stored cube)."""
+    fixed = {spec.dims.index(k): v for k, v in spec.output["chunks"].items() if k in spec.dims}
+    return chunk_shape(spec.shape, spec.output["chunk_points"], fixed)
+
+
+def coordinates(spec: Spec) -> dict[str, xr.DataArray]:
+    """Index coordinates (1-D) for the spec's axes and 0-d coordinates for its single-valued ones."""
+    out = {}
+    for axis in spec.axes:
+        if axis.scalar:
+            out[axis.name] = xr.DataArray(axis.values[0], attrs=attrs_for(axis.name))
+        else:
+            out[axis.name] = xr.DataArray(axis.values, dims=axis.name, attrs=attrs_for(axis.name))
+    return out
+
+
+def derived_ratio(spec: Spec, coords: dict[str, xr.DataArray]) -> tuple[str, xr.DataArray]:
+    """The ratio that is not an axis (mass_ratio for a density_ratio axis and vice versa), over the dims it needs."""
+    d = spec.model["dimension"]
+    size = coords["size_ratio"]
+    # m_l/m_s = (rho_l/rho_s) R^d, in xarray arithmetic so the result keeps the dims it depends on
+    if spec.ratio_axis == "density_ratio":
+        name, values = "mass_ratio", coords["density_ratio"] * size**d
+    else:
+        name, values = "density_ratio", coords["mass_ratio"] / size**d
+    return name, values.drop_vars(list(values.coords)).assign_attrs(attrs_for(name))
+
+
+def study_dataset(spec: Spec) -> xr.Dataset:
+    """The study's cube as a lazy Dataset: dims in the canonical axis order, chunked by :func:`study_chunks`."""
+    coords = coordinates(spec)
+    chunks = dict(zip(spec.dims, study_chunks(spec)))
+    args = {}
+    for name, c in coords.items():
+        if c.ndim:
+            lazy = da.from_array(c.values, chunks=chunks[name])
+            args[name] = xr.DataArray(lazy, dims=name, coords={name: c}, attrs=c.attrs)
+        else:
+            args[name] = float(c.values)
+    with warnings.catch_warnings():
+        # dask notes that broadcasting 1-D chunked axes multiplies chunks: that outer product is the point here
+        warnings.simplefilter("ignore", da.PerformanceWarning)
+        ds = evaluate(**args, **_model_options(spec))
+    keep = [v for v in spec.variables if v not in ("mass_ratio", "density_ratio")]
+    ds = ds[keep]
+    if spec.dims:
+        ds = ds.transpose(*spec.dims)
+    for name, c in coords.items():
+        ds = ds.assign_coords({name: c})
+    other, values = derived_ratio(spec, coords)
+    ds = ds.assign_coords({other: values.transpose(*[d for d in spec.dims if d in values.dims])})
+    ds.attrs = {"title": spec.title, "study": spec.name}
+    return ds
+
+
+def block_slices(chunks: tuple[tuple[int, ...], ...]):
+    """Every block of a chunked array as (block index, tuple of slices), in C order."""
+    offsets = [np.concatenate([[0], np.cumsum(c)]) for c in chunks]
+    for idx in np.ndindex(*(len(c) for c in chunks)):
+        yield idx, tuple(slice(int(o[i]), int(o[i + 1])) for o, i in zip(offsets, idx))
+
+
+def _model_options(spec: Spec) -> dict:
+    m, s = spec.model, spec.shaking
+    return dict(dimension=m["dimension"], temperature=m["temperature"], drag_prefactor=m["drag_prefactor"],
+                e_ll=m["e_ll"], e_ls=m["e_ls"], e_ss=m["e_ss"], Gamma=s["Gamma"],
+                amplitude_ratio=s["amplitude_ratio"], bed_height=s["bed_height"])
+
+
+def evaluate_block(spec: Spec, names: tuple[str, ...], slices: tuple[slice, ...]) -> list[np.ndarray]:
+    """The variables ``names`` on one block of the grid (``slices`` along ``spec.dims``), as float64 arrays of the
+    block's shape. Pure and picklable: runs in a thread or on a dask.distributed worker."""
+    dims = spec.dims
+    args = {}
+    for axis in spec.axes:
+        if axis.scalar:
+            args[axis.name] = axis.values[0]
+        else:
+            k = dims.index(axis.name)
+            shape = [1] * len(dims)
+            values = axis.values[slices[k]]
+            shape[k] = values.size
+            args[axis.name] = values.reshape(shape)
+    ds = evaluate(**args, **_model_options(spec))
+    block = tuple(s.stop - s.start for s in slices)
+    return [np.ascontiguousarray(np.broadcast_to(ds[n].values, block)) for n in names]

@@ -1,0 +1,221 @@
+"""Spec -> lazy grid -> netCDF cube -> query: values, metadata, cache, atomic writes, a dask.distributed run."""
+
+import logging
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import dask.array as da
+import numpy as np
+import pytest
+import xarray as xr
+
+import bnp
+from bnp.grid import chunk_shape, study_dataset
+from bnp.query import query
+from bnp.spec import parse_spec
+from bnp.store import cube_files
+
+SPECS = {
+    "window": """
+name = "window"
+[axes]
+e = [0.9, 0.95, 1.0]
+phi = 0.5
+size_ratio = 2.5
+density_ratio = { start = 0.1, stop = 10, num = 40, log = true }
+""",
+    "phase": """
+name = "phase"
+[axes]
+e = 0.95
+phi = [0.1, 0.3, 0.5]
+phi_ratio = [1e-8, 0.1, 1.0]
+size_ratio = { start = 1.0, stop = 8.0, num = 15 }
+mass_ratio = { start = 1, stop = 1000, num = 20, log = true }
+[model]
+dimension = 2
+[output]
+chunk_points = 100
+""",
+    "equip": """
+name = "equip"
+[axes]
+e = { start = 0.8, stop = 1.0, num = 5 }
+phi = 0.4
+size_ratio = [2.0, 3.0]
+density_ratio = [0.3, 1.0, 3.0]
+[model]
+temperature = "equipartition"
+e_ss = 0.9
+[shaking]
+Gamma = 3.0
+bed_height = 20.0
+[output]
+variables = ["F_net", "rise_time", "regime"]
+""",
+}
+
+
+def grid_args(spec):
+    return {a.name: (a.values[0] if a.scalar else a.values) for a in spec.axes}
+
+
+@pytest.mark.parametrize("key", list(SPECS))
+def test_cube_equals_evaluate_at_the_same_points(tmp_path, key):
+    spec = parse_spec(SPECS[key])
+    path = bnp.run_study(spec, store=tmp_path)
+    cube = bnp.open_cube(path)
+    assert cube.F_net.dims == spec.dims and cube.F_net.shape == spec.shape
+    args = grid_args(spec)
+    mesh = np.meshgrid(*[args[d] for d in spec.dims], indexing="ij")
+    point_args = {**args, **dict(zip(spec.dims, mesh))}
+    ref = bnp.evaluate(**point_args, dimension=spec.model["dimension"], temperature=spec.model["temperature"],
+                       e_ss=spec.model["e_ss"], Gamma=spec.shaking["Gamma"], bed_height=spec.shaking["bed_height"])
+    for name in cube.data_vars:
+        np.testing.assert_array_equal(cube[name].values, ref[name].values, err_msg=name)
+        assert cube[name].attrs["units"] and cube[name].attrs["long_name"]
+    for name in cube.coords:
+        assert cube[name].attrs["units"] and cube[name].attrs["long_name"], name
+
+
+def test_derived_ratio_is_a_coordinate_and_provenance_is_complete(tmp_path):
+    spec = parse_spec(SPECS["window"])
+    cube = bnp.open_cube(bnp.run_study(spec, store=tmp_path))
+    assert "mass_ratio" in cube.coords and cube.mass_ratio.dims == ("density_ratio",)
+    np.testing.assert_allclose(cube.mass_ratio.values, cube.density_ratio.values * 2.5**3)
+    assert float(cube.phi) == 0.5 and cube.phi.attrs["long_name"] == "total volume fraction phi"
+    a = cube.attrs
+    assert a["spec_text"] == spec.text and a["spec_hash"] == spec.hash and a["Conventions"].startswith("CF")
+    for key in ("bnp_version", "model_version", "created", "history", "version_numpy", "version_scipy",
+                "version_xarray", "version_dask", "version_netCDF4"):
+        assert a[key], key
+    enc = cube.F_net.encoding
+    assert enc["zlib"] and enc["shuffle"] and enc["dtype"] == np.float64
+
+
+def test_grid_is_lazy_until_written(tmp_path):
+    ds = study_dataset(parse_spec(SPECS["phase"]))
+    assert all(isinstance(v.data, da.Array) for v in ds.data_vars.values())
+    assert ds.F_net.data.npartitions > 1
+    assert cube_files(tmp_path) == []
+
+
+def test_chunk_shape_is_even_and_bounded():
+    assert chunk_shape((1000, 1000), 10_000) == (125, 63) or np.prod(chunk_shape((1000, 1000), 10_000)) <= 10_000
+    c = chunk_shape((3, 400, 50, 50), 131072)
+    assert np.prod(c) <= 131072 and c[0] == 3
+    assert chunk_shape((10, 10), 1000) == (10, 10)
+    assert chunk_shape((100, 100), 50, {0: 100}) == (100, 1)
+
+
+def test_unchanged_spec_is_found_not_recomputed_and_force_recomputes(tmp_path):
+    spec = parse_spec(SPECS["window"])
+    messages = []
+    p1 = bnp.run_study(spec, store=tmp_path, log=messages.append)
+    mtime = p1.stat().st_mtime_ns
+    p2 = bnp.run_study(spec, store=tmp_path, log=messages.append)
+    assert p1 == p2 and p2.stat().st_mtime_ns == mtime and "not recomputed" in messages[-1]
+    time.sleep(0.01)
+    p3 = bnp.run_study(spec, store=tmp_path, force=True, log=messages.append)
+    assert p3 == p1 and p3.stat().st_mtime_ns != mtime and messages[-1].startswith("computing")
+
+
+def test_store_from_environment_variable(tmp_path, monkeypatch):
+    monkeypatch.setenv("BNP_STORE", str(tmp_path / "envstore"))
+    path = bnp.run_study(parse_spec(SPECS["equip"]))
+    assert path.parent == tmp_path / "envstore"
+    assert bnp.open_cube("equip").F_net.shape == (5, 2, 3)
+
+
+def test_query_nearest_reports_the_grid_value_used_and_interp_interpolates(tmp_path):
+    cube = bnp.open_cube(bnp.run_study(parse_spec(SPECS["window"]), store=tmp_path))
+    sub, notes = query(cube, {"e": 0.93, "density_ratio": 1.0}, ["F_net"])
+    assert float(sub.e) == 0.95 and "nearest grid value e=0.95" in notes[0]
+    rho = float(sub.density_ratio)
+    assert float(sub.F_net) == float(bnp.evaluate(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=2.5,
+                                                  density_ratio=rho).F_net)
+    exact, notes = query(cube, {"e": 0.95}, ["F_net"])
+    assert notes == [] and exact.F_net.dims == ("density_ratio",)
+    grid = cube.density_ratio.values
+    mid = 0.5 * (grid[10] + grid[11])
+    interp, _ = query(cube, {"e": 1.0, "density_ratio": mid}, ["F_net"], method="interp")
+    assert float(interp.F_net) == pytest.approx(0.5 * float(cube.F_net.sel(e=1.0)[10] + cube.F_net.sel(e=1.0)[11]))
+    for sel, method, words in [({"density_ratio": 100.0}, "interp", "outside the grid"),
+                               ({"phi": 0.3}, "nearest", "the cube has phi = 0.5 only"),
+                               ({"size": 1.0}, "nearest", "size is not an axis")]:
+        with pytest.raises(ValueError, match=words):
+            query(cube, sel, None, method)
+
+
+SLOW = """
+name = "slow"
+[axes]
+e = { start = 0.5, stop = 1.0, num = 10 }
+phi = { start = 0.05, stop = 0.6, num = 50 }
+size_ratio = { start = 1.0, stop = 10.0, num = 50 }
+density_ratio = { start = 0.1, stop = 10, num = 60, log = true }
+[output]
+chunk_points = 20000
+"""
+
+
+def start_run(spec_file, store):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen([sys.executable, "-m", "bnp", "run", str(spec_file), "--store", str(store), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+
+
+def wait_for_partial(store, proc, timeout=60):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if store.is_dir() and any(p.name.endswith(".partial") for p in store.iterdir()):
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.02)
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
+def test_a_killed_write_leaves_nothing_under_the_final_name(tmp_path, sig):
+    """Kill `bnp run` while it writes: no cube appears under its name; SIGINT/SIGTERM also remove the temporary
+    file; after SIGKILL only a hidden *.partial is left, which `bnp ls` does not list. A rerun completes."""
+    spec_file = tmp_path / "slow.toml"
+    spec_file.write_text(SLOW)
+    store = tmp_path / "store"
+    proc = start_run(spec_file, store)
+    assert wait_for_partial(store, proc), proc.communicate()
+    time.sleep(random.uniform(0.05, 0.5))
+    proc.send_signal(sig)
+    proc.wait(timeout=60)
+    assert proc.returncode != 0
+    final = store / parse_spec(SLOW).filename
+    assert not final.exists() and cube_files(store) == []
+    leftovers = [p.name for p in store.iterdir()]
+    if sig == signal.SIGKILL:
+        assert all(n.startswith(".") and n.endswith(".partial") for n in leftovers)
+    else:
+        assert leftovers == [] and proc.returncode == 130
+    done = start_run(spec_file, store)
+    out, err = done.communicate(timeout=300)
+    assert done.returncode == 0, err
+    assert out.decode().strip().splitlines()[-1] == str(final)
+    cube = xr.open_dataset(final)
+    assert int(cube.F_net.isnull().sum()) == 0
+
+
+def test_a_distributed_localcluster_run_equals_the_local_run(tmp_path):
+    """Separate worker processes compute the blocks; the client writes the file. Same numbers, bit for bit."""
+    distributed = pytest.importorskip("distributed")
+    spec = parse_spec(SPECS["phase"])
+    local = bnp.open_cube(bnp.run_study(spec, store=tmp_path / "local"))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as cluster:
+        remote_path = bnp.run_study(spec, store=tmp_path / "remote", scheduler=cluster.scheduler_address)
+    remote = bnp.open_cube(remote_path)
+    for name in local.data_vars:
+        np.testing.assert_array_equal(local[name].values, remote[name].values, err_msg=name)
