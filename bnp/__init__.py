@@ -8,5 +8,7 @@ from .model import evaluate  # noqa: E402
 from .spec import load_spec  # noqa: E402
 from .store import open_cube  # noqa: E402
 from .study import run_study  # noqa: E402
+from .thresholds import critical_size_ratio, exact_thresholds, thresholds  # noqa: E402
 
-__all__ = ["evaluate", "load_spec", "open_cube", "run_study", "__version__", "MODEL_VERSION"]
+__all__ = ["evaluate", "load_spec", "open_cube", "run_study", "thresholds", "exact_thresholds",
+           "critical_size_ratio", "__version__", "MODEL_VERSION"]

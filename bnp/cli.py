@@ -119,6 +119,25 @@ def _point(args) -> int:
     return 0
 
 
+def _thresholds(args) -> int:
+    from .query import to_table
+    from .store import open_cube, resolve
+    from .thresholds import thresholds, thresholds_path, write_thresholds
+
+    path = resolve(args.cube, args.store)
+    ds = thresholds(open_cube(path), along=args.along, var=args.var, level=args.level)
+    out = write_thresholds(ds, args.output or thresholds_path(path, args.along, args.var, args.level))
+    if not args.quiet:
+        named = [v for v in ("R_rho1", "R_rho2") if v in ds]
+        shown = ds[named + ["n_crossings"]] if named else ds[["threshold", "direction", "n_crossings"]]
+        if shown.n_crossings.size <= 200:
+            print(to_table(shown.load()))
+        else:
+            print(f"{shown.n_crossings.size} lines; see the file")
+    print(out)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bnp", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"bnp {__version__}")
@@ -167,6 +186,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="OUT", help="write to OUT instead of standard output")
     p.add_argument("--store", help=store_help)
     p.set_defaults(func=_query)
+
+    p = sub.add_parser("thresholds", help="where the intruder switches between rising and sinking, from a cube")
+    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("--along", default="density_ratio", help="the axis to search along (default: density_ratio)")
+    p.add_argument("--var", default="F_net", help="the variable whose crossings to find (default: F_net)")
+    p.add_argument("--level", type=float, default=0.0, help="the crossing level (default 0; e.g. T_ratio at 1)")
+    p.add_argument("-o", "--output", metavar="OUT", help="netCDF file to write (default: beside the cube)")
+    p.add_argument("--quiet", action="store_true", help="print only the output path")
+    p.add_argument("--store", help=store_help)
+    p.set_defaults(func=_thresholds)
     return parser
 
 

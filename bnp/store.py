@@ -190,7 +190,7 @@ def cube_files(store=None) -> list[Path]:
     d = store_dir(store)
     if not d.is_dir():
         return []
-    return sorted(p for p in d.glob(f"*{SUFFIX}") if not p.name.startswith("."))
+    return sorted(p for p in d.glob(f"*{SUFFIX}") if not p.name.startswith(".") and ".thresholds-" not in p.name)
 
 
 def resolve(cube, store=None) -> Path:

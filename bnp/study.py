@@ -59,6 +59,7 @@ def provenance(spec: Spec) -> dict:
         "spec_path": spec.path or "",
         "bnp_version": __version__,
         "model_version": MODEL_VERSION,
+        "ratio_axis": spec.ratio_axis,
         "dimension": spec.model["dimension"],
         "temperature": spec.model["temperature"],
         "drag_prefactor": spec.model["drag_prefactor"],

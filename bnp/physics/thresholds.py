@@ -1,0 +1,122 @@
+"""Section IV: the BNP/RBNP thresholds in closed form, and the fold where they meet.
+
+At a threshold F = 0 (eq. SegCrit), T_l/T_s = (m_l/m_s)/(Z_l/Z_s), so (m_s/m_l)(T_l/T_s) = 1/Z_r with Z_r = Z_l/Z_s,
+which does not depend on the masses; y^2 = 1 + 1/Z_r is fixed. Eq. (Gratio) multiplied by (1 + m)^2,
+m = m_l/m_s, then becomes the quadratic "in m_l/m_s" that Section IV mentions:
+
+    Q(m) = A m^2 + B m + C = 0,   with  K = A1 + C4,  A1 = 2^(d-1)(1 - e_ll^2) phi_l R_sl^d chi_ll Z_r^(-3/2),
+                                         a2 = sqrt2 (1 - e_ls^2) P y^3,  a3 = 2 sqrt2 (1 + e_ls) P y,
+                                         P = (1 + R_sl)^(d-1) chi_ls,  Phi = phi_l R_sl^d,
+    A = K - a2 Phi + a3 Phi / Z_r,   B = 2K + a3 phi_s / Z_r - a3 Phi,   C = K + a2 phi_s - a3 phi_s.
+
+Since the root of eq. (Gratio) is unique, sign(F_net) = -sign(Q(m)) (Q > 0 means the trial T_l/T_s = m/Z_r lies
+above the solution). So the root where Q' = 2Am + B = +sqrt(disc) is R_rho1 (the intruder rises below it, sinks
+above it) and the root where Q' = -sqrt(disc) is R_rho2 (sinks below, rises above). Exact for any phi_l/phi_s,
+d = 2 and 3, separate e_ij. With T_l = T_s (equipartition) the threshold is m = Z_r and there is no R_rho2.
+
+The fold (disc = 0, R_rho1 = R_rho2) as a function of the size ratio is the critical size ratio above which no
+RBNP window exists; :func:`critical_size_ratio` finds it to full precision with a vectorised bracketing solver.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import elementwise
+
+from .mixture import compressibility_factors, contact_values, species_volume_fractions
+
+__all__ = ["threshold_quadratic", "mass_ratio_thresholds", "critical_size_ratio", "SIZE_RATIO_SEARCH"]
+
+#: where critical_size_ratio looks for the fold: log-spaced size ratios from 1 to 1e6
+SIZE_RATIO_SEARCH = np.geomspace(1.0, 1e6, 481)
+
+
+def threshold_quadratic(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension=3):
+    """``(A, B, C, Z_ratio)`` of Q(m) = A m^2 + B m + C (module docstring)."""
+    d = dimension
+    R = np.asarray(size_ratio, dtype=float)
+    phi_l, phi_s = species_volume_fractions(phi, phi_ratio)
+    chi_ll, chi_ls, chi_ss = contact_values(phi_l, phi_s, R, d)
+    Z_l, Z_s = compressibility_factors(phi_l, phi_s, R, chi_ll, chi_ls, chi_ss, d)
+    Zr = Z_l / Z_s
+    R_sl = 1.0 / R
+    y = np.sqrt(1.0 + 1.0 / Zr)
+    P = (1.0 + R_sl) ** (d - 1) * chi_ls
+    A1 = 2.0 ** (d - 1) * (1.0 - e_ll**2) * phi_l * R_sl**d * chi_ll * Zr**-1.5
+    C4 = -(2.0 ** (d - 1)) * (1.0 - e_ss**2) * phi_s * R_sl ** (d - 1) * chi_ss
+    a2 = np.sqrt(2.0) * (1.0 - e_ls**2) * P * y**3
+    a3 = 2.0 * np.sqrt(2.0) * (1.0 + e_ls) * P * y
+    K = A1 + C4
+    Phi = phi_l * R_sl**d
+    A = K - a2 * Phi + a3 * Phi / Zr
+    B = 2.0 * K + a3 * phi_s / Zr - a3 * Phi
+    C = K + a2 * phi_s - a3 * phi_s
+    return A, B, C, Zr
+
+
+def _roots(A, B, C):
+    """(m1, m2): the roots of A m^2 + B m + C with Q' > 0 and Q' < 0, cancellation-free; NaN where absent or <= 0."""
+    disc = B * B - 4.0 * A * C
+    sq = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        big = -B - np.where(B > 0.0, sq, -sq)          # -B - sign(B) sqrt(disc): no cancellation
+        # roots: big/(2A) and 2C/big; the one with 2Am + B = +sq is m1
+        r_big, r_small = big / (2.0 * A), 2.0 * C / big
+        m1 = np.where(B > 0.0, r_small, r_big)
+        m2 = np.where(B > 0.0, r_big, r_small)
+    ok = lambda m: np.where(np.isfinite(m) & (m > 0.0), m, np.nan)
+    return ok(m1), ok(m2), disc
+
+
+def mass_ratio_thresholds(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension=3, equipartition=False):
+    """Exact thresholds ``(m1, m2)`` in m_l/m_s: rises below m1, sinks between, rises above m2; NaN where absent.
+
+    Divide by size_ratio**d for R_rho1, R_rho2. With ``equipartition`` (T_l = T_s) m1 = Z_l/Z_s and m2 = NaN.
+    """
+    A, B, C, Zr = threshold_quadratic(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension)
+    if equipartition:
+        shape = np.broadcast_shapes(np.shape(A), np.shape(Zr))
+        return np.broadcast_to(Zr, shape).copy(), np.full(shape, np.nan)
+    m1, m2, _ = _roots(A, B, C)
+    return m1, m2
+
+
+def _discriminant(size_ratio, e_ll, e_ls, e_ss, phi, phi_ratio, dimension):
+    A, B, C, _ = threshold_quadratic(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension)
+    return B * B - 4.0 * A * C
+
+
+def critical_size_ratio(e, phi, phi_ratio, dimension=3, e_ll=None, e_ls=None, e_ss=None, equipartition=False):
+    """The size ratio r_l/r_s >= 1 above which no RBNP window exists (R_rho1 and R_rho2 meet and vanish).
+
+    The discriminant of Q is sampled on :data:`SIZE_RATIO_SEARCH` to bracket its last change from >= 0 (a window,
+    R_rho1 exists) to < 0, then the bracket is refined with ``scipy.optimize.elementwise.find_root`` to full
+    precision. +inf where the window is still open at r_l/r_s = 1e6 (e = 1, equipartition: it never closes);
+    NaN where no window exists at any size ratio >= 1.
+    """
+    e_ll = e if e_ll is None else e_ll
+    e_ls = e if e_ls is None else e_ls
+    e_ss = e if e_ss is None else e_ss
+    args = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (e_ll, e_ls, e_ss, phi, phi_ratio)))
+    shape = args[0].shape
+    flat = [a.ravel() for a in args]
+    if equipartition:
+        return np.full(shape, np.inf)
+    grid = SIZE_RATIO_SEARCH[None, :]
+    A, B, C, _ = threshold_quadratic(*(a[:, None] for a in flat[:3]), flat[3][:, None], flat[4][:, None], grid,
+                                     dimension)
+    m1, _, disc = _roots(A, B, C)
+    window = np.isfinite(m1)
+    out = np.full(flat[0].shape, np.nan)
+    out[window[:, -1]] = np.inf
+    closes = window[:, :-1] & ~window[:, 1:] & (disc[:, 1:] < 0)
+    has = closes.any(axis=1) & ~window[:, -1]
+    k = np.where(has, closes.shape[1] - 1 - np.argmax(closes[:, ::-1], axis=1), 0)   # the last closing
+    idx = np.flatnonzero(has)
+    if idx.size:
+        lo, hi = SIZE_RATIO_SEARCH[k[idx]], SIZE_RATIO_SEARCH[k[idx] + 1]
+        # find_root broadcasts its args as arrays: the dimension goes in through the closure
+        res = elementwise.find_root(lambda R, *a: _discriminant(R, *a, dimension), (lo, hi),
+                                    args=tuple(a[idx] for a in flat))
+        out[idx] = np.where(res.success, res.x, np.nan)
+    return out.reshape(shape)

@@ -1,0 +1,256 @@
+"""Where the intruder switches between rising and sinking: thresholds as data.
+
+- :func:`exact_thresholds`: R_rho1, R_rho2 in closed form (``bnp.physics.thresholds``) over any parameter arrays.
+- :func:`critical_size_ratio`: the fold above which no RBNP window exists, to full precision.
+- :func:`thresholds`: from a saved cube, every crossing of a variable (default F_net through 0) along any axis,
+  each refined to round-off with the model itself (``scipy.optimize.elementwise.find_root`` on all crossings at
+  once), so the answer does not depend on the grid spacing. Along ``density_ratio`` or ``mass_ratio`` of F_net
+  the crossings are named: R_rho1 where F_net falls through 0 (rises below, sinks above), R_rho2 where it rises
+  through 0 (sinks below, rises above).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from scipy.optimize import elementwise
+
+from . import __version__
+from .physics import thresholds as exact
+from .physics.model import OUTPUTS, evaluate_arrays
+from .store import now_utc
+from .validation import check_option, check_value
+from .variables import attrs_for
+
+AXES = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio", "mass_ratio")
+MODEL_ATTRS = ("dimension", "temperature", "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")
+
+THRESHOLD_ATTRS = {
+    "R_rho1": ("1", "lower threshold density ratio R_rho1 (rises below, sinks above)"),
+    "R_rho2": ("1", "upper threshold density ratio R_rho2 (sinks below, rises above)"),
+    "mass_ratio_1": ("1", "lower threshold mass ratio (rises below, sinks above)"),
+    "mass_ratio_2": ("1", "upper threshold mass ratio (sinks below, rises above)"),
+    "n_crossings": ("1", "number of crossings along the axis"),
+    "critical_size_ratio": ("1", "critical size ratio r_l/r_s above which no RBNP window exists"),
+}
+
+
+def _attrs(name):
+    units, long_name = THRESHOLD_ATTRS[name]
+    return {"units": units, "long_name": long_name}
+
+
+def exact_thresholds(*, e, phi, phi_ratio, size_ratio, dimension=3, temperature="barrat-trizac",
+                     e_ll=None, e_ls=None, e_ss=None) -> xr.Dataset:
+    """R_rho1, R_rho2 and the mass ratios m_l/m_s at the thresholds, in closed form (NaN where absent).
+
+    Arguments broadcast like :func:`bnp.evaluate` (numbers, arrays, or DataArrays whose dims are kept).
+    """
+    check_option("dimension", dimension)
+    check_option("temperature", temperature)
+    values = {"e_ll": e if e_ll is None else e_ll, "e_ls": e if e_ls is None else e_ls,
+              "e_ss": e if e_ss is None else e_ss, "phi": phi, "phi_ratio": phi_ratio, "size_ratio": size_ratio}
+    check_value("e", e)
+    for name, v in values.items():
+        if not isinstance(v, xr.DataArray):
+            check_value(name, v)
+        else:
+            check_value(name, v.values)
+
+    def kernel(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio):
+        m1, m2 = exact.mass_ratio_thresholds(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension,
+                                             temperature == "equipartition")
+        Rd = np.asarray(size_ratio, dtype=float) ** dimension
+        return m1 / Rd, m2 / Rd, m1, m2
+
+    names = ("R_rho1", "R_rho2", "mass_ratio_1", "mass_ratio_2")
+    if any(isinstance(v, xr.DataArray) for v in values.values()):
+        out = xr.apply_ufunc(kernel, *values.values(), output_core_dims=[[]] * 4, dask="parallelized",
+                             output_dtypes=[float] * 4)
+        ds = xr.Dataset(dict(zip(names, out)))
+    else:
+        out = kernel(*(np.asarray(v, dtype=float) for v in values.values()))
+        shape = np.broadcast_shapes(*(np.shape(o) for o in out))
+        dims = tuple(f"dim_{i}" for i in range(len(shape)))
+        ds = xr.Dataset({n: (dims, np.broadcast_to(o, shape)) for n, o in zip(names, out)})
+    for n in names:
+        ds[n].attrs.update(_attrs(n))
+    ds.attrs.update(method="closed form: the quadratic in m_l/m_s of Section IV", dimension=dimension,
+                    temperature=temperature)
+    return ds
+
+
+def critical_size_ratio(e, phi, phi_ratio, dimension=3, *, e_ll=None, e_ls=None, e_ss=None,
+                        temperature="barrat-trizac"):
+    """The size ratio above which the RBNP window closes (R_rho1 = R_rho2), for each (e, phi, phi_ratio).
+
+    NumPy arrays broadcast; +inf where the window never closes (e = 1, equipartition), NaN where no window exists.
+    """
+    check_option("dimension", dimension)
+    check_option("temperature", temperature)
+    for name, v in (("e", e), ("phi", phi), ("phi_ratio", phi_ratio)):
+        check_value(name, v)
+    return exact.critical_size_ratio(e, phi, phi_ratio, dimension, e_ll, e_ls, e_ss,
+                                     equipartition=temperature == "equipartition")
+
+
+def _model_of(cube: xr.Dataset) -> dict:
+    missing = [k for k in MODEL_ATTRS if k not in cube.attrs]
+    if missing:
+        raise ValueError(f"the cube lacks the model attributes {', '.join(missing)}; was it written by bnp run?")
+    a = cube.attrs
+    m = {"dimension": int(a["dimension"]), "equipartition": a["temperature"] == "equipartition",
+         "drag_prefactor": float(a["drag_prefactor"]), "Gamma": float(a["Gamma"]),
+         "amplitude_ratio": float(a["amplitude_ratio"]), "bed_height": float(a["bed_height"])}
+    for k in ("e_ll", "e_ls", "e_ss"):
+        m[k] = None if str(a.get(k, "e")) == "e" else float(a[k])
+    return m
+
+
+def _crossings(values: np.ndarray):
+    """(line, i, j) of every sign change of ``values`` (lines x samples) between non-zero samples i < j."""
+    sign = np.sign(values)
+    line, i = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
+    found = [np.stack([line, i, i + 1], axis=1)]
+    for ln in np.flatnonzero((sign == 0).any(axis=1)):       # lines with exact zeros: skip the zeros
+        nz = np.flatnonzero(sign[ln] != 0)
+        flips = np.flatnonzero(sign[ln, nz[:-1]] != sign[ln, nz[1:]])
+        keep = nz[flips + 1] > nz[flips] + 1                  # adjacent pairs were found above
+        found.append(np.stack([np.full(keep.sum(), ln), nz[flips][keep], nz[flips + 1][keep]], axis=1))
+    found = np.concatenate(found).astype(int)
+    return found[np.lexsort((found[:, 1], found[:, 0]))]
+
+
+def thresholds(cube, along: str = "density_ratio", var: str = "F_net", level: float = 0.0, store=None) -> xr.Dataset:
+    """Every crossing of ``cube[var]`` through ``level`` along the axis ``along``, refined with the model.
+
+    ``cube``: a Dataset written by ``bnp run``, or its path or study name. Returns a Dataset over the cube's other
+    dimensions with ``threshold`` (the axis values of the crossings, dimension ``crossing``, NaN-padded), ``direction`` (+1 where ``var``
+    increases through ``level``, -1 where it decreases), ``n_crossings``, and for F_net along a density or mass
+    ratio axis ``R_rho1``, ``R_rho2``, ``mass_ratio_1``, ``mass_ratio_2`` (NaN where absent).
+
+    A grid value where ``var`` equals ``level`` exactly is a crossing if the sign differs on its two sides; a
+    touch without a sign change is not. Crossings closer than the grid spacing (both inside one cell) are missed:
+    refine the grid, or use :func:`exact_thresholds` where it applies.
+    """
+    from .store import open_cube
+
+    if not isinstance(cube, xr.Dataset):
+        cube = open_cube(cube, store)
+    if along not in cube.dims:
+        raise ValueError(f"--along {along}: not an axis of the cube; allowed {', '.join(cube.dims)}")
+    if var not in OUTPUTS or var not in cube.data_vars:
+        allowed = [v for v in cube.data_vars if v in OUTPUTS]
+        raise ValueError(f"--var {var}: not a model variable of the cube; allowed {', '.join(allowed)}")
+    model = _model_of(cube)
+    data = cube[var].transpose(..., along)
+    others = data.dims[:-1]
+    x = cube[along].values.astype(float)
+    if x.size < 2:
+        raise ValueError(f"--along {along}: one grid value only; a crossing needs at least two")
+    if x[0] > x[-1]:
+        data, x = data.isel({along: slice(None, None, -1)}), x[::-1]
+    values = data.values.reshape(-1, x.size) - level
+    lines = values.shape[0]
+
+    found = _crossings(values)
+    line, i, j = found.T
+    direction = np.sign(values[line, j] - values[line, i])
+    root = np.where(j > i + 1, x[np.minimum(i + 1, x.size - 1)], np.nan)   # exact zeros on the grid
+    ref = j == i + 1
+    if ref.any():
+        root[ref] = _refine(cube, others, along, var, level, model, line[ref], x[i[ref]], x[j[ref]])
+    counts = np.bincount(line, minlength=lines)
+    width = max(1, int(counts.max()) if lines else 1)
+    slot = np.arange(len(found)) - np.concatenate([[0], np.cumsum(counts)])[line]
+    table = np.full((lines, width), np.nan)
+    dirs = np.zeros((lines, width))
+    table[line, slot] = root
+    dirs[line, slot] = direction
+
+    shape = tuple(data.sizes[d] for d in others)
+    coords = {d: cube[d] for d in others}
+    coords.update({c: cube[c] for c in cube.coords if cube[c].ndim == 0})
+    out = xr.Dataset(coords=coords)
+    out["threshold"] = (others + ("crossing",), table.reshape(shape + (width,)),
+                       {"units": cube[along].attrs.get("units", "1"),
+                        "long_name": f"{cube[along].attrs.get('long_name', along)} where {var} = {level:g}"})
+    out["direction"] = (others + ("crossing",), dirs.reshape(shape + (width,)),
+                        {"units": "1", "long_name": f"direction of {var} through {level:g} (+1 increasing)"})
+    out["n_crossings"] = (others, counts.reshape(shape), _attrs("n_crossings"))
+    if var == "F_net" and level == 0.0 and along in ("density_ratio", "mass_ratio"):
+        def first(d):
+            hit = dirs == d
+            return np.where(hit.any(axis=1), table[np.arange(lines), np.argmax(hit, axis=1)], np.nan).reshape(shape)
+
+        Rd = cube["size_ratio"] ** model["dimension"]         # m_l/m_s = (rho_l/rho_s) R^d
+        lower, upper = (xr.DataArray(first(d), dims=others, coords={o: cube[o] for o in others}) for d in (-1, 1))
+        if along == "density_ratio":
+            out["R_rho1"], out["R_rho2"] = lower, upper
+            out["mass_ratio_1"], out["mass_ratio_2"] = lower * Rd, upper * Rd
+        else:
+            out["mass_ratio_1"], out["mass_ratio_2"] = lower, upper
+            out["R_rho1"], out["R_rho2"] = lower / Rd, upper / Rd
+        for n in ("R_rho1", "R_rho2", "mass_ratio_1", "mass_ratio_2"):
+            out[n].attrs = _attrs(n)
+    out.attrs = {
+        "title": f"crossings of {var} = {level:g} along {along}: {cube.attrs.get('title', '')}",
+        "Conventions": "CF-1.10", "source_cube_hash": cube.attrs.get("spec_hash", ""),
+        "source_study": cube.attrs.get("study", ""), "along": along, "var": var, "level": level,
+        "method": "sign changes on the grid, each refined with the model by scipy.optimize.elementwise.find_root",
+        "bnp_version": __version__, "created": now_utc(),
+        **{k: cube.attrs[k] for k in MODEL_ATTRS if k in cube.attrs},
+    }
+    return out
+
+
+def _ratio_axis(cube) -> str:
+    return str(cube.attrs.get("ratio_axis") or ("mass_ratio" if "mass_ratio" in cube.dims else "density_ratio"))
+
+
+def _refine(cube, others, along, var, level, model, lines, lo, hi):
+    """Roots of the model's ``var`` - ``level`` in (lo, hi) along ``along``, for the given lines, all at once."""
+    shape = tuple(cube.sizes[d] for d in others)
+    idx = np.unravel_index(lines, shape) if shape else ()
+    names = [n for n in ("e", "phi", "phi_ratio", "size_ratio", _ratio_axis(cube)) if n != along]
+    fixed = [cube[n].values[idx[others.index(n)]] if n in others else np.full(lines.size, float(cube[n]))
+             for n in names]
+
+    def f(xv, *vals):
+        kw = dict(zip(names, vals))
+        kw[along] = xv
+        e = kw.pop("e")
+        for k in ("e_ll", "e_ls", "e_ss"):
+            kw[k] = e if model[k] is None else model[k]
+        out = evaluate_arrays(**kw, dimension=model["dimension"], equipartition=model["equipartition"],
+                              drag_prefactor=model["drag_prefactor"], Gamma=model["Gamma"],
+                              amplitude_ratio=model["amplitude_ratio"], bed_height=model["bed_height"])
+        return out[var] - level
+
+    res = elementwise.find_root(f, (lo, hi), args=tuple(fixed))
+    return np.where(res.success, res.x, np.nan)
+
+
+def thresholds_path(cube_path, along: str, var: str, level: float = 0.0):
+    """Where the thresholds of a stored cube are written: beside it, named after it and the extraction."""
+    from pathlib import Path
+
+    p = Path(cube_path)
+    tag = f"{along}-{var}" + (f"-{level:g}" if level else "")
+    return p.with_name(f"{p.stem}.thresholds-{tag}.nc")
+
+
+def write_thresholds(ds: xr.Dataset, path) -> "Path":
+    """Write a thresholds Dataset atomically (temporary file, then rename)."""
+    import os
+    from pathlib import Path
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
