@@ -138,6 +138,28 @@ def _thresholds(args) -> int:
     return 0
 
 
+def _workflow(args) -> int:
+    from .workflow import run_workflow
+
+    outputs = run_workflow(args.workflow, store=args.store, out=args.out, scheduler=args.scheduler,
+                           coarsen_factor=args.coarsen, log=_say(args))
+    last = list(outputs.values())[-1]
+    print(next((p for p in last if p.endswith(".html")), last[0]))
+    return 0
+
+
+def _plot(args) -> int:
+    from . import plots
+    from .query import parse_selection
+    from .store import open_cube
+
+    ds = open_cube(args.cube, args.store)
+    obj = plots.lines(ds, args.x, args.y, by=args.by, sel=parse_selection(args.sel), title=args.title or "",
+                      hline=0.0 if any(v.startswith("F_") for v in args.y) else None)
+    print(plots.save(obj, args.output))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bnp", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"bnp {__version__}")
@@ -196,6 +218,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="print only the output path")
     p.add_argument("--store", help=store_help)
     p.set_defaults(func=_thresholds)
+
+    p = sub.add_parser("workflow", help="multi-step pipelines (workflows/*.toml)")
+    wsub = p.add_subparsers(dest="action", required=True)
+    w = wsub.add_parser("run", help="run a workflow; unchanged steps are not redone")
+    w.add_argument("workflow", help="a workflow file, e.g. workflows/reproduce-paper.toml")
+    w.add_argument("--store", help=store_help)
+    w.add_argument("--out", help="output folder for figures and report (default: ./out/WORKFLOW-NAME)")
+    w.add_argument("--scheduler", help="a dask.distributed scheduler address for the run steps")
+    w.add_argument("--coarsen", type=int, default=1, metavar="N",
+                   help="reduce every range axis to about 1/N of its points (quick runs)")
+    w.add_argument("--quiet", action="store_true", help="no messages; only the report path")
+    w.set_defaults(func=_workflow)
+
+    p = sub.add_parser("plot", help="plot variables of a saved cube against an axis")
+    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("--x", required=True, help="the axis (or derived ratio) on the horizontal axis")
+    p.add_argument("--y", required=True, nargs="+", help="variables to plot")
+    p.add_argument("--by", help="one curve per value of this axis")
+    p.add_argument("--sel", action="append", default=[], metavar="NAME=VALUE",
+                   help="fix the other axes (nearest grid value; repeatable)")
+    p.add_argument("--title", help="figure title")
+    p.add_argument("-o", "--output", required=True, help="FILE.png (static) or FILE.html (interactive, offline)")
+    p.add_argument("--store", help=store_help)
+    p.set_defaults(func=_plot)
     return parser
 
 
@@ -214,7 +260,7 @@ def main(argv=None) -> int:
         signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
-    except SpecError as exc:
+    except SpecError as exc:  # specs and workflows: every problem on its own line
         if args.debug:
             raise
         for problem in exc.problems:

@@ -1,0 +1,217 @@
+"""Figures from cubes and thresholds with hvplot/HoloViews: PNG through matplotlib, standalone HTML through bokeh.
+
+- :func:`lines`: one or several variables of a cube against one axis, optionally one curve per value of another
+  axis (``by``), with dashed vertical lines at thresholds; the same code serves ``bnp plot`` and the paper figures.
+- :func:`phase_diagram`: threshold curves m_l/m_s(r_l/r_s) (R_rho1 branch up to the fold, back along R_rho2) per
+  value of ``by``, the equal-density line, the BNP and RBNP zones labelled.
+- :func:`save`: ``.png`` (matplotlib backend) or ``.html`` (bokeh backend, inline resources: works offline).
+
+Axis labels come from the cubes' ``long_name`` and ``units``; an axis is logarithmic when its grid is.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"]
+
+
+_LOADED = False
+
+
+def _hv():
+    """HoloViews with both backends loaded: options given for a backend before it is loaded are dropped."""
+    global _LOADED
+    import holoviews as hv
+    import hvplot.xarray  # noqa: F401  (registers .hvplot on xarray objects)
+
+    if not _LOADED:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        hv.extension("bokeh", "matplotlib", logo=False)
+        _LOADED = True
+    return hv
+
+
+_BOKEH_NAMES = {"linestyle": "line_dash", "linewidth": "line_width", "fig_inches": None, "aspect": None,
+                "legend_opts": None, "fontsize": None, "sublabel_format": None, "hspace": None, "vspace": None}
+
+
+def opts(obj, **kw):
+    """Apply options to both backends (``.opts`` without ``backend=`` sets only the current one), translating
+    the names that differ and dropping those that exist in matplotlib only."""
+    mpl = {k: v for k, v in kw.items()}
+    bokeh = {}
+    for k, v in kw.items():
+        name = _BOKEH_NAMES.get(k, k)
+        if name is not None:
+            bokeh[name] = v
+    if bokeh.get("legend_position") == "best":
+        bokeh["legend_position"] = "top_right"
+    return obj.opts(**mpl, backend="matplotlib").opts(**bokeh, backend="bokeh")
+
+
+def label(da: xr.DataArray) -> str:
+    """'long_name [units]' for an axis label (no brackets for dimensionless)."""
+    name = da.attrs.get("long_name", da.name)
+    units = da.attrs.get("units", "")
+    return f"{name} [{units}]" if units and units != "1" else str(name)
+
+
+def is_log(values) -> bool:
+    """A grid to show on a log axis: positive, spanning over a factor 20, spaced geometrically."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size < 3 or np.any(v <= 0) or v.max() / v.min() < 20:
+        return False
+    return bool(np.std(np.diff(np.log(np.sort(v)))) < np.std(np.diff(np.sort(v))) / v.mean())
+
+
+def _select(ds, sel):
+    for name, value in (sel or {}).items():
+        if name in ds.dims:
+            ds = ds.sel({name: value}, method="nearest")
+        elif name in ds.coords and not np.isclose(float(ds[name]), value):
+            raise ValueError(f"--sel {name}={value:g}: the cube has {name} = {float(ds[name]):g} only")
+    return ds
+
+
+def _curve_data(ds, x, y):
+    da = ds[y]
+    if x not in da.dims and x in ds.coords:                    # a derived coordinate (e.g. mass_ratio)
+        base = ds[x].dims[0]
+        return ds[x].values, da.transpose(base, ...).values
+    extra = [d for d in da.dims if d != x]
+    if extra:
+        raise ValueError(f"{y} still varies along {', '.join(extra)}: select a value with --sel or plot --by it")
+    return ds[x].values, da.values
+
+
+def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = None, title: str = "",
+          thresholds: xr.Dataset | None = None, logx: bool | None = None, logy: bool | None = None,
+          hline: float | None = None, ylabel: str | None = None, ylim=None):
+    """Curves of ``y`` (a name or a list of names) against ``x``; one curve per value of ``by`` if given."""
+    hv = _hv()
+    ys = [y] if isinstance(y, str) else list(y)
+    for name in ys:
+        if name not in ds.data_vars:
+            raise ValueError(f"--y {name}: not a variable of the cube; allowed {', '.join(ds.data_vars)}")
+    if x not in ds.coords:
+        raise ValueError(f"--x {x}: not an axis of the cube; allowed {', '.join(ds.dims)}")
+    if by is not None and by not in ds.dims:
+        raise ValueError(f"--by {by}: not an axis of the cube; allowed {', '.join(d for d in ds.dims if d != x)}")
+    ds = _select(ds, sel)
+    groups = [(None, ds)] if by is None else [(float(v), ds.sel({by: v})) for v in ds[by].values]
+    xdim = hv.Dimension(x, label=label(ds[x]))
+    ydim = hv.Dimension("value", label=ylabel or (label(ds[ys[0]]) if len(ys) == 1 else
+                                                  f"force [{ds[ys[0]].attrs.get('units', '')}]"))
+    curves = []
+    k = 0
+    for value, sub in groups:
+        for name in ys:
+            xv, yv = _curve_data(sub, x, name)
+            finite = np.isfinite(yv)
+            text = ds[name].attrs.get("long_name", name) if len(ys) > 1 else name
+            if value is not None:
+                text = f"{by} = {value:g}" if len(ys) == 1 else f"{text}, {by} = {value:g}"
+            curves.append(opts(hv.Curve((xv[finite], yv[finite]), xdim, ydim, label=text),
+                               color=COLORS[k % len(COLORS)]))
+            k += 1
+    overlay = hv.Overlay(curves)
+    if hline is not None:
+        overlay = overlay * opts(hv.HLine(hline), color="black", linewidth=0.6)
+    if thresholds is not None:
+        for v in _threshold_values(thresholds, sel, by, groups):
+            overlay = overlay * opts(hv.VLine(v), color="gray", linestyle="dashed")
+    if len(curves) == 1:
+        overlay = opts(overlay, show_legend=False)
+    logx = is_log(ds[x].values) if logx is None else logx
+    if logy is None:
+        finite = np.concatenate([np.ravel(ds[n].values) for n in ys])
+        finite = finite[np.isfinite(finite)]
+        logy = bool(finite.size and finite.min() > 0 and finite.max() / finite.min() > 100)
+    styled = _style(overlay.relabel(title), logx, logy)
+    return opts(styled, ylim=tuple(ylim)) if ylim is not None else styled
+
+
+def _threshold_values(thr, sel, by, groups):
+    t = _select(thr, {k: v for k, v in (sel or {}).items() if k in thr.dims})
+    vals = np.ravel(t["threshold"].values)
+    return sorted(set(float(v) for v in vals[np.isfinite(vals)]))
+
+
+def _style(obj, logx=False, logy=False, legend="best"):
+    obj = opts(obj, logx=logx, logy=logy, show_grid=True, legend_position=legend)
+    # HoloViews' matplotlib backend measures log spans in natural logs when it sets a numeric aspect, matplotlib in
+    # log10 units: a log axis would come out ln(10) times too long. Compensate so every panel is 3:2.
+    aspect = 1.5 * (np.log(10) if logx else 1.0) / (np.log(10) if logy else 1.0)
+    return (obj.opts(aspect=aspect, legend_opts={"framealpha": 0.8},
+                     fontsize={"title": 10, "labels": 10, "legend": 7, "ticks": 9}, backend="matplotlib")
+            .opts(width=620, height=430, backend="bokeh"))
+
+
+def phase_diagram(thr: xr.Dataset, by: str, title: str = "", equal_density: bool = True):
+    """Threshold curves in the (r_l/r_s, m_l/m_s) plane from thresholds along ``mass_ratio``, one per ``by`` value."""
+    hv = _hv()
+    if "mass_ratio_1" not in thr:
+        raise ValueError("a phase diagram needs thresholds of F_net along mass_ratio")
+    size = thr["size_ratio"].values
+    xdim = hv.Dimension("size_ratio", label=label(thr["size_ratio"]))
+    ydim = hv.Dimension("mass_ratio", label="mass ratio m_l/m_s")
+    elements = []
+    widest = None
+    for k, v in enumerate(thr[by].values):
+        t = thr.sel({by: v})
+        m1, m2 = t["mass_ratio_1"].values, t["mass_ratio_2"].values
+        ok1, ok2 = np.isfinite(m1), np.isfinite(m2)
+        xs = np.concatenate([size[ok1], size[ok2][::-1]])
+        ys = np.concatenate([m1[ok1], m2[ok2][::-1]])
+        if xs.size:
+            elements.append(opts(hv.Curve((xs, ys), xdim, ydim, label=f"{by} = {v:g}"),
+                                 color=COLORS[k % len(COLORS)]))
+            if ok2.any() and (widest is None or size[ok2].max() > widest[0]):
+                widest = (size[ok2].max(), size, m1, m2)
+    if equal_density:
+        d = int(thr.attrs.get("dimension", 3))
+        elements.append(opts(hv.Curve((size, size**d), xdim, ydim, label="rho_l = rho_s"),
+                             color="black", linestyle="dotted"))
+    overlay = hv.Overlay(elements)
+    if widest is not None:                                   # label the zones of the widest RBNP window
+        rc, s, m1, m2 = widest
+        both = np.flatnonzero(np.isfinite(m1) & np.isfinite(m2))
+        i = int(both[len(both) // 2])                        # the middle of where the window has both branches
+        overlay = overlay * hv.Text(float(s[i]), float(np.sqrt(m1[i] * m2[i])), "RBNP (sinks)", fontsize=9)
+        overlay = overlay * hv.Text(float(0.75 * s.max() + 0.25 * s.min()), float(np.nanmax(m2) ** 0.5 if
+                                    np.isfinite(np.nanmax(m2)) else 10.0), "BNP (rises)", fontsize=9)
+    return _style(overlay.relabel(title), logx=False, logy=True, legend="right").opts(fig_size=160,
+                                                                                       backend="matplotlib")
+
+
+def layout(panels, cols: int = 2):
+    """Panels side by side, each with its own axes (the insets of a paper figure have their own ranges)."""
+    hv = _hv()
+    if len(panels) == 1:
+        return panels[0].opts(fig_size=160, backend="matplotlib")
+    return (hv.Layout(panels).cols(cols)
+            .opts(shared_axes=False, sublabel_format="", fig_size=170, backend="matplotlib")
+            .opts(shared_axes=False, backend="bokeh"))
+
+
+def save(obj, path) -> Path:
+    """Write ``obj`` to ``path``: .png through matplotlib, .html through bokeh with inline resources."""
+    hv = _hv()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".png":
+        hv.save(obj, path, backend="matplotlib", dpi=110)
+    elif path.suffix == ".html":
+        from bokeh.resources import INLINE
+
+        hv.save(obj, path, backend="bokeh", resources=INLINE, title=path.stem)
+    else:
+        raise ValueError(f"-o {path}: allowed .png (static) or .html (interactive)")
+    return path

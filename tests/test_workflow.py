@@ -1,0 +1,137 @@
+"""The paper workflow end to end on reduced grids, its caching, its claims table and its validation; bnp plot."""
+
+import dataclasses
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from bnp.claims import PAPER, evaluate_claims, precision
+from bnp.cli import main
+from bnp.workflow import Runner, WorkflowError, load_workflow, run_workflow
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER_WORKFLOW = ROOT / "workflows" / "reproduce-paper.toml"
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    """The whole reproduce-paper workflow with every range axis reduced eightfold."""
+    base = tmp_path_factory.mktemp("paper")
+    runner = Runner(load_workflow(PAPER_WORKFLOW), store=base / "store", out=base / "out", coarsen_factor=8,
+                    log=lambda m: None)
+    outputs = runner.run()
+    return runner, outputs, base
+
+
+def test_every_figure_and_the_report_are_written(paper_run):
+    runner, outputs, base = paper_run
+    figures = [s.id for s in runner.wf.steps if s.kind == "figure"]
+    assert len(figures) == 9
+    for sid in figures:
+        for path in outputs[sid]:
+            p = Path(path)
+            assert p.exists() and p.stat().st_size > 5000, path
+            if p.suffix == ".html":
+                text = p.read_text()
+                assert "<html" in text.lower() and "cdn.bokeh.org" not in text   # inline resources: offline
+    report = (base / "out" / "report.md").read_text()
+    assert "| section | claim | printed | computed |" in report and "Reduced run" in report
+    assert (base / "out" / "report.html").read_text().count("<table") == 2
+
+
+def test_numeric_claims_on_reduced_grids_equal_full_precision_values(paper_run):
+    """Thresholds are refined with the model, so a reduced grid gives the paper's checks the same numbers."""
+    runner, _, _ = paper_run
+    rows = {r["id"]: r for r in evaluate_claims(PAPER, runner.products)}
+    assert rows["fig4-R1"]["computed"] == pytest.approx(0.6416434759969507, rel=1e-9)
+    assert rows["fig4-R2"]["computed"] == pytest.approx(1.6009739189945915, rel=1e-9)
+    assert rows["fig2-size"]["verdict"] == "agrees" and rows["fig7b-15"]["verdict"] == "does not agree"
+    assert all(r["verdict"] != "not checked" for r in rows.values())
+
+
+def test_a_changed_printed_value_changes_the_verdict(paper_run):
+    """The table is computed: print 0.70 instead of 0.64 for R_rho1 and it no longer agrees; print the computed
+    value for the 15 cycles and it does."""
+    runner, _, _ = paper_run
+    r1 = next(c for c in PAPER if c.id == "fig4-R1")
+    tau = next(c for c in PAPER if c.id == "fig7b-15")
+    before = {r["id"]: r["verdict"] for r in evaluate_claims([r1, tau], runner.products)}
+    after = {r["id"]: r["verdict"] for r in evaluate_claims(
+        [dataclasses.replace(r1, printed="0.70"), dataclasses.replace(tau, printed="71")], runner.products)}
+    assert before == {"fig4-R1": "agrees", "fig7b-15": "does not agree"}
+    assert after == {"fig4-R1": "does not agree", "fig7b-15": "agrees"}
+    assert precision("2.6") == pytest.approx(0.05) and precision("15") == 0.5 and precision("0.284") == 0.0005
+
+
+def test_unchanged_steps_are_not_redone_and_a_changed_figure_is(tmp_path):
+    wf_dir = tmp_path / "workflows"
+    wf_dir.mkdir()
+    shutil.copytree(ROOT / "studies", tmp_path / "studies")
+    text = """
+name = "mini"
+[[steps]]
+id = "c"
+kind = "run"
+spec = "../studies/fig7b-rise-time.toml"
+[[steps]]
+id = "t"
+kind = "thresholds"
+cube = "c"
+[[steps]]
+id = "f"
+kind = "figure"
+style = "lines"
+cube = "c"
+thresholds = "t"
+x = "density_ratio"
+panels = [ { y = "rise_time", title = "TITLE" } ]
+"""
+    wf = wf_dir / "mini.toml"
+    wf.write_text(text)
+    logs = []
+    kw = dict(store=tmp_path / "store", out=tmp_path / "out", coarsen_factor=10, log=logs.append)
+    run_workflow(wf, **kw)
+    assert all(" done" in m for m in logs)
+    logs.clear()
+    run_workflow(wf, **kw)
+    assert len(logs) == 3 and all("unchanged, not redone" in m for m in logs)
+    wf.write_text(text.replace("TITLE", "another title"))
+    logs.clear()
+    run_workflow(wf, **kw)
+    assert [("not redone" in m) for m in logs] == [True, True, False]
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert set(manifest) == {"c", "t", "f"}
+
+
+@pytest.mark.parametrize("body, words", [
+    ('[[steps]]\nid = "a"\nkind = "bake"\n', "steps.a.kind: found 'bake'"),
+    ('[[steps]]\nid = "a"\nkind = "thresholds"\ncube = "nothing"\n', "'nothing' is not an earlier step"),
+    ('[[steps]]\nid = "a"\nkind = "run"\nspec = "missing.toml"\n', "does not exist"),
+    ('[[steps]]\nid = "a"\nkind = "run"\n', "steps.a.spec: missing"),
+    ('[[steps]]\nid = "a"\nkind = "report"\nclaims = "paper"\ncolour = 1\n', "steps.a.colour: unknown key"),
+])
+def test_workflow_validation(tmp_path, body, words):
+    wf = tmp_path / "w.toml"
+    wf.write_text('name = "w"\n' + body)
+    with pytest.raises(WorkflowError) as info:
+        load_workflow(wf)
+    assert any(words in p for p in info.value.problems), info.value.problems
+
+
+def test_bnp_plot_writes_png_and_html_and_refuses_bad_input(tmp_path, capsys):
+    spec = ROOT / "studies" / "fig8-rise-time-size-ratio.toml"
+    assert main(["run", str(spec), "--store", str(tmp_path), "--quiet"]) == 0
+    capsys.readouterr()
+    for suffix in ("png", "html"):
+        out = tmp_path / f"p.{suffix}"
+        assert main(["plot", "fig8-rise-time-size-ratio", "--store", str(tmp_path), "--x", "density_ratio",
+                     "--y", "rise_time", "--by", "size_ratio", "-o", str(out)]) == 0
+        assert out.stat().st_size > 5000
+    code = main(["plot", "fig8-rise-time-size-ratio", "--store", str(tmp_path), "--x", "density_ratio",
+                 "--y", "rise_time", "-o", str(tmp_path / "x.png")])
+    assert code == 2 and "still varies along size_ratio" in capsys.readouterr().err
+    code = main(["plot", "fig8-rise-time-size-ratio", "--store", str(tmp_path), "--x", "density_ratio",
+                 "--y", "rise_time", "--by", "size_ratio", "-o", str(tmp_path / "x.pdf")])
+    assert code == 2 and "allowed .png" in capsys.readouterr().err
