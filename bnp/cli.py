@@ -276,8 +276,9 @@ def main(argv=None) -> int:
             raise
         print(f"bnp {args.command}: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"bnp {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        detail = f": {exc.args[0]}" if exc.args else ""
+        print(f"bnp {args.command}: interrupted{detail}", file=sys.stderr)
         return 130
     except Exception as exc:  # a failure of bnp itself
         if args.debug:

@@ -15,14 +15,30 @@ ARRAY_PARAMETERS = ("e_ll", "e_ls", "e_ss", "phi", "phi_ratio", "size_ratio", "r
                     "amplitude_ratio", "bed_height", "drag_prefactor")
 
 
+#: large inputs go through the kernel in pieces of this many points, so that its temporaries stay in cache
+#: (whole arrays of 10^7 points run at about half the speed: memory traffic; benchmarks/run.py measures it)
+PIECE = 32768
+
+
 def _kernel(*args, ratio_name, dimension, equipartition):
     values = dict(zip(ARRAY_PARAMETERS, args))
-    ratio = values.pop("ratio")
+    values[ratio_name] = values.pop("ratio")
     for name, value in values.items():
-        check_value(name, value)
-    check_value(ratio_name, ratio)
-    result = evaluate_arrays(**values, **{ratio_name: ratio}, dimension=dimension, equipartition=equipartition)
-    return tuple(result[name] for name in OUTPUTS)
+        values[name] = check_value(name, value)
+    options = {"dimension": dimension, "equipartition": equipartition}
+    shape = np.broadcast_shapes(*(v.shape for v in values.values()))
+    n = int(np.prod(shape))
+    if n <= 2 * PIECE:
+        result = evaluate_arrays(**values, **options)
+        return tuple(result[name] for name in OUTPUTS)
+    flat = {k: (v if v.ndim == 0 else np.broadcast_to(v, shape).reshape(-1)) for k, v in values.items()}
+    out = [np.empty(n) for _ in OUTPUTS]
+    for i in range(0, n, PIECE):
+        piece = evaluate_arrays(**{k: (v if v.ndim == 0 else v[i:i + PIECE]) for k, v in flat.items()}, **options)
+        size = min(PIECE, n - i)
+        for o, name in zip(out, OUTPUTS):
+            o[i:i + size] = piece[name]
+    return tuple(o.reshape(shape) for o in out)
 
 
 def evaluate(*, e, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=None, dimension=3,

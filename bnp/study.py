@@ -12,7 +12,7 @@ from pathlib import Path
 from . import MODEL_VERSION, __version__
 from .grid import evaluate_block, study_dataset
 from .spec import Spec, load_spec, parse_spec
-from .store import now_utc, store_dir, write_cube
+from .store import cube_lock, now_utc, store_dir, write_cube
 
 PAPER = ("M. Alam, L. Trujillo and H. J. Herrmann, Hydrodynamic theory for reverse Brazil nut segregation and "
          "the non-monotonic ascension dynamics, J. Stat. Phys. 124, 587-623 (2006)")
@@ -85,14 +85,16 @@ def run_study(spec, store=None, scheduler=None, force=False, *, progress=None, l
     spec = as_spec(spec)
     path = cube_path(spec, store)
     say = log or (lambda msg: None)
-    if path.exists() and not force:
-        say(f"found {path} (same spec and model version); not recomputed (use --force to recompute)")
-        return path
     if progress is None:
         progress = sys.stderr.isatty()
-    dims = " x ".join(f"{d}:{n}" for d, n in zip(spec.dims, spec.shape)) or "one point"
-    say(f"computing {spec.name}: {spec.points} points ({dims}) on "
-        f"{'the local threads' if scheduler is None else scheduler}")
-    template = study_dataset(spec)
-    block_fn = functools.partial(evaluate_block, spec, tuple(template.data_vars))
-    return write_cube(template, path, provenance(spec), block_fn, scheduler=scheduler, progress=progress)
+    with cube_lock(path, say):
+        if path.exists() and not force:
+            say(f"found {path} (same spec and model version); not recomputed (use --force to recompute)")
+            return path
+        dims = " x ".join(f"{d}:{n}" for d, n in zip(spec.dims, spec.shape)) or "one point"
+        say(f"computing {spec.name}: {spec.points} points ({dims}) on "
+            f"{'the local threads' if scheduler is None else scheduler}")
+        template = study_dataset(spec)
+        block_fn = functools.partial(evaluate_block, spec, tuple(template.data_vars))
+        return write_cube(template, path, provenance(spec), block_fn, scheduler=scheduler, progress=progress,
+                          resume=not force, log=say)

@@ -143,3 +143,17 @@ def test_outputs_have_the_shape_of_all_inputs_even_where_they_do_not_depend_on_o
     ds = bnp.evaluate(e=np.array([0.8, 0.9, 1.0])[:, None], e_ss=0.9, size_ratio=2.0,
                       density_ratio=np.array([0.5, 2.0])[None, :], temperature="equipartition", **TRACER)
     assert all(ds[v].shape == (3, 2) for v in ds.data_vars)
+
+
+def test_large_inputs_evaluated_in_pieces_equal_the_direct_evaluation_bit_for_bit():
+    """Inputs larger than 2 x bnp.model.PIECE go through the kernel in cache-sized pieces: the same numbers."""
+    from bnp.model import PIECE
+
+    rng = np.random.default_rng(1)
+    n = 3 * PIECE + 123
+    kw = dict(e=rng.uniform(0, 1, n), phi=rng.uniform(0.01, 0.6, n), phi_ratio=10 ** rng.uniform(-8, 1, n),
+              size_ratio=10 ** rng.uniform(-0.5, 1.5, n), density_ratio=10 ** rng.uniform(-2, 2, n))
+    whole = bnp.evaluate(**kw)
+    parts = [bnp.evaluate(**{k: v[i:i + 5000] for k, v in kw.items()}) for i in range(0, n, 5000)]
+    for name in whole.data_vars:
+        np.testing.assert_array_equal(whole[name].values, np.concatenate([p[name].values for p in parts]))

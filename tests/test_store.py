@@ -182,8 +182,8 @@ def wait_for_partial(store, proc, timeout=60):
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
 def test_a_killed_write_leaves_nothing_under_the_final_name(tmp_path, sig):
-    """Kill `bnp run` while it writes: no cube appears under its name; SIGINT/SIGTERM also remove the temporary
-    file; after SIGKILL only a hidden *.partial is left, which `bnp ls` does not list. A rerun completes."""
+    """Kill `bnp run` while it writes: no cube appears under its name, only the hidden partial file (which
+    `bnp ls` does not list); SIGINT/SIGTERM exit with 130 and say how to resume. A rerun completes the cube."""
     spec_file = tmp_path / "slow.toml"
     spec_file.write_text(SLOW)
     store = tmp_path / "store"
@@ -191,21 +191,78 @@ def test_a_killed_write_leaves_nothing_under_the_final_name(tmp_path, sig):
     assert wait_for_partial(store, proc), proc.communicate()
     time.sleep(random.uniform(0.05, 0.5))
     proc.send_signal(sig)
-    proc.wait(timeout=60)
+    _, err = proc.communicate(timeout=60)
     assert proc.returncode != 0
     final = store / parse_spec(SLOW).filename
     assert not final.exists() and cube_files(store) == []
-    leftovers = [p.name for p in store.iterdir()]
-    if sig == signal.SIGKILL:
-        assert all(n.startswith(".") and n.endswith(".partial") for n in leftovers)
-    else:
-        assert leftovers == [] and proc.returncode == 130
+    assert all(p.name.startswith(".") for p in store.iterdir())
+    if sig != signal.SIGKILL:
+        assert proc.returncode == 130 and b"run the same command again to resume" in err
     done = start_run(spec_file, store)
     out, err = done.communicate(timeout=300)
     assert done.returncode == 0, err
     assert out.decode().strip().splitlines()[-1] == str(final)
     cube = xr.open_dataset(final)
     assert int(cube.F_net.isnull().sum()) == 0
+    assert not (store / f".{final.name}.partial").exists()
+
+
+RESUME = SLOW.replace('name = "slow"', 'name = "resume"').replace("chunk_points = 20000", "chunk_points = 8000")
+
+
+def test_resume_after_repeated_sigkill_is_bit_identical_to_an_uninterrupted_run(tmp_path):
+    """SIGKILL a real `bnp run` at random moments, three times; each rerun computes only the missing blocks
+    (it says how many were done), and the final cube equals an uninterrupted run in every data variable."""
+    spec_file = tmp_path / "resume.toml"
+    spec_file.write_text(RESUME)
+    ref = bnp.open_cube(bnp.run_study(parse_spec(RESUME), store=tmp_path / "reference"))
+    store = tmp_path / "store"
+    resumed, messages = [], []
+    env = {**os.environ, "BNP_SYNC_SECONDS": "0.2"}
+    for _ in range(3):
+        proc = subprocess.Popen([sys.executable, "-m", "bnp", "run", str(spec_file), "--store", str(store)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+        if not wait_for_partial(store, proc):        # it finished first: nothing left to interrupt
+            proc.communicate()
+            break
+        time.sleep(random.uniform(1.5, 3.0))
+        proc.kill()
+        _, err = proc.communicate(timeout=60)
+        messages += err.decode().splitlines()
+        resumed += [line for line in err.decode().splitlines() if "resuming" in line]
+    assert cube_files(store) == []
+    final = subprocess.run([sys.executable, "-m", "bnp", "run", str(spec_file), "--store", str(store)],
+                           capture_output=True, text=True, timeout=600, env=env)
+    assert final.returncode == 0, final.stderr
+    messages += final.stderr.splitlines()
+    assert resumed or "resuming an interrupted run" in final.stderr, messages
+    assert not [m for m in messages if "starting over" in m], messages
+    cube = bnp.open_cube(final.stdout.strip().splitlines()[-1])
+    for name in ref.data_vars:
+        np.testing.assert_array_equal(cube[name].values, ref[name].values, err_msg=name)
+
+
+def test_two_runs_of_one_spec_at_once_compute_it_once_and_other_specs_do_not_interfere(tmp_path):
+    spec_file = tmp_path / "slow.toml"
+    spec_file.write_text(SLOW)
+    other = tmp_path / "other.toml"
+    other.write_text(SPECS["phase"])
+    store = tmp_path / "store"
+    cmd = lambda f: subprocess.Popen([sys.executable, "-m", "bnp", "run", str(f), "--store", str(store)],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    a = cmd(spec_file)
+    assert wait_for_partial(store, a)
+    b, c = cmd(spec_file), cmd(other)
+    results = [p.communicate(timeout=300) for p in (a, b, c)]
+    assert [p.returncode for p in (a, b, c)] == [0, 0, 0], results
+    (out_a, err_a), (out_b, err_b), (out_c, _) = results
+    assert out_a.strip() == out_b.strip()
+    assert "computing" in err_a and "waiting for it" in err_b and "not recomputed" in err_b
+    assert "computing slow:" not in err_b
+    cube = bnp.open_cube(out_c.strip())
+    spec = parse_spec(SPECS["phase"])
+    assert cube.F_net.shape == spec.shape and int(cube.F_net.isnull().sum()) == 0
+    assert len(cube_files(store)) == 2
 
 
 def test_a_distributed_localcluster_run_equals_the_local_run(tmp_path):

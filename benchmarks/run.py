@@ -1,0 +1,280 @@
+"""bnp's benchmark suite: every comparison runs both sides in the same process run, on the same points.
+
+    python benchmarks/run.py [--quick] [--sizes 1e6 1e7 1e8] [--json FILE]
+
+Prints a table per section and writes a JSON record (default benchmarks/results/bench-DATE.json):
+
+- kernel: points per second of bnp.evaluate (all cube variables) on random points of the valid domain, one core
+  and all cores; the per-point baseline (a Python loop calling scipy's brentq on eq. Gratio, then the forces) and
+  xyzpy's Runner.run_combos on that same per-point function over a 10^4-point grid; the ratios; what bounds the
+  kernel (memory traffic, measured with a counted number of array passes and a measured triad bandwidth).
+- end to end: `bnp run` of studies of the given sizes: wall time, peak resident memory, CPU use, bytes stored,
+  and the ratio to the I/O floor (xarray.Dataset.to_netcdf of the same variables, shape and encoding from memory;
+  skipped where the dataset would not fit comfortably in memory).
+- thresholds: the closed form against the generic extraction from a cube, points per second.
+Absolute times drift on a shared machine; the ratios are the result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import datetime
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+import bnp
+from bnp.physics import dynamics, forces, mixture, temperature
+from bnp.variables import VARIABLES
+
+OUT_VARS = [v for v in VARIABLES]
+
+
+def sample(n, seed=2006):
+    rng = np.random.default_rng(seed)
+    return dict(e=rng.uniform(0.0, 1.0, n), phi=rng.uniform(0.01, 0.6, n),
+                phi_ratio=np.where(rng.random(n) < 0.5, 1e-8, 10 ** rng.uniform(-3, 1, n)),
+                size_ratio=10 ** rng.uniform(-0.5, 1.5, n), density_ratio=10 ** rng.uniform(-2, 2, n))
+
+
+def per_point(e, phi, phi_ratio, size_ratio, density_ratio):
+    """The model at one point as a physicist writes it first: scalars, brentq on eq. (Gratio), then the rest."""
+    d = 3
+    m = density_ratio * size_ratio**d
+    phi_l, phi_s = phi * phi_ratio / (1 + phi_ratio), phi / (1 + phi_ratio)
+    chi = mixture.contact_values(phi_l, phi_s, size_ratio, d)
+    Z_l, Z_s = mixture.compressibility_factors(phi_l, phi_s, size_ratio, *chi, d)
+    C = temperature.gratio_coefficients(phi_l, phi_s, size_ratio, m, *chi, e, e, e, d)
+    c = tuple(float(x) for x in C)
+    T = brentq(lambda RT: temperature.gratio_residual(RT, *c, m), 1e-12, 1e15, xtol=1e-300,
+               rtol=4 * np.finfo(float).eps, maxiter=500)
+    F = forces.segregation_forces(Z_l / Z_s, T, size_ratio, m, d)
+    a = dynamics.alpha(m, Z_l / Z_s, T)
+    T_bed = dynamics.bed_temperature(phi_s, 10.0, size_ratio, e)
+    b = dynamics.beta(dynamics.beta_0(phi_s, chi[1], size_ratio, m, d), 0.01, T_bed)
+    out = dict(T_ratio=T, Z_l=Z_l, Z_s=Z_s, chi_ll=chi[0], chi_ls=chi[1], chi_ss=chi[2], **F, alpha=a, beta=b,
+               T_bed=T_bed, u_rel=dynamics.steady_velocity(a, b, 5.0), rise_time=dynamics.rise_time(a, b, 5.0, 0.01),
+               regime=np.sign(F["F_net"]), mass_ratio=m, density_ratio=density_ratio)
+    return tuple(float(out[v]) for v in OUT_VARS)
+
+
+def timed(fn, repeat=1):
+    best, result = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, result
+
+
+def evaluate_all_cores(args, workers):
+    n = len(args["e"])
+    parts = np.array_split(np.arange(n), workers * 4)
+    with cf.ThreadPoolExecutor(workers) as pool:
+        list(pool.map(lambda idx: bnp.evaluate(**{k: v[idx] for k, v in args.items()}), parts))
+
+
+def triad_bandwidth(n=20_000_000):
+    b, c = np.random.rand(n), np.random.rand(n)
+    a = np.empty(n)
+    t, _ = timed(lambda: np.add(b, c, out=a), repeat=5)
+    return 3 * 8 * n / t
+
+
+def bench_kernel(n_points, loop_points, grid_side):
+    rows, record = [], {}
+    workers = os.cpu_count() or 1
+    for n in n_points:
+        args = sample(n)
+        t1, _ = timed(lambda: bnp.evaluate(**args), repeat=2)
+        tn, _ = timed(lambda: evaluate_all_cores(args, workers), repeat=2)
+        rows.append((f"bnp.evaluate, {n:.0e} points, one core", n / t1, ""))
+        rows.append((f"bnp.evaluate, {n:.0e} points, {workers} cores", n / tn, f"x{t1 / tn:.2f} over one core"))
+        record[f"kernel_{n}"] = {"one_core": n / t1, "all_cores": n / tn, "cores": workers}
+    args = sample(loop_points, seed=7)
+    t_loop, ref = timed(lambda: [per_point(*(args[k][i] for k in args)) for i in range(loop_points)])
+    t_vec, vec = timed(lambda: bnp.evaluate(**args), repeat=5)
+    diff = max(float(np.nanmax(np.abs(vec["T_ratio"].values - np.array([r[0] for r in ref])) /
+                             np.array([r[0] for r in ref]))), 0.0)
+    baseline_a = loop_points / t_loop
+    rows.append(("(a) per-point brentq loop", baseline_a, f"bnp one core / (a) = x{record[f'kernel_{n_points[-1]}']['one_core'] / baseline_a:.0f}"))
+    record["baseline_a"] = {"points_per_s": baseline_a, "max_rel_diff_T_ratio": diff,
+                            "ratio_one_core": record[f"kernel_{n_points[-1]}"]["one_core"] / baseline_a}
+    try:
+        import xyzpy
+
+        axes = dict(e=np.linspace(0.5, 1.0, grid_side), phi=np.linspace(0.1, 0.6, grid_side),
+                    size_ratio=np.geomspace(1, 10, grid_side), density_ratio=np.geomspace(0.1, 10, grid_side))
+        # xyzpy refuses an output named like an input coordinate: leave density_ratio out of its outputs
+        names = [v for v in OUT_VARS if v != "density_ratio"]
+        fn = lambda **kw: per_point(**kw)[:-1]
+        runner = xyzpy.Runner(fn, var_names=names, fn_args=["e", "phi", "phi_ratio", "size_ratio", "density_ratio"],
+                              constants={"phi_ratio": 1e-8})
+        t_xyz, _ = timed(lambda: runner.run_combos(axes, verbosity=0))
+        n_grid = grid_side**4
+        mesh = np.meshgrid(*axes.values(), indexing="ij")
+        t_grid, _ = timed(lambda: bnp.evaluate(**dict(zip(axes, mesh)), phi_ratio=1e-8), repeat=5)
+        rows.append((f"(b) xyzpy Runner.run_combos, {n_grid} points", n_grid / t_xyz,
+                     f"bnp on the same grid / (b) = x{t_xyz / t_grid:.0f}"))
+        record["baseline_b_xyzpy"] = {"points_per_s": n_grid / t_xyz, "ratio": t_xyz / t_grid, "grid": n_grid,
+                                      "xyzpy": xyzpy.__version__}
+    except ImportError:
+        rows.append(("(b) xyzpy", float("nan"), "not installed: pip install -e '.[bench]'"))
+    # what bounds the kernel: the bare kernel on pieces that stay in cache (32768 points: ~0.25 MB per array)
+    # against the same kernel on whole arrays (main-memory traffic); alike rates mean arithmetic bounds it.
+    from bnp.physics.model import evaluate_arrays
+
+    args = sample(n_points[-1], seed=3)
+    kw = lambda sl: dict(e_ll=args["e"][sl], e_ls=args["e"][sl], e_ss=args["e"][sl], phi=args["phi"][sl],
+                         phi_ratio=args["phi_ratio"][sl], size_ratio=args["size_ratio"][sl],
+                         density_ratio=args["density_ratio"][sl])
+    n = len(args["e"])
+    t_whole, _ = timed(lambda: evaluate_arrays(**kw(slice(None))), repeat=2)
+    piece = 32768
+    t_cached, _ = timed(lambda: [evaluate_arrays(**kw(slice(i, i + piece))) for i in range(0, n, piece)], repeat=2)
+    whole, cached = n / t_whole, n / t_cached
+    bw = triad_bandwidth()
+    verdict = "memory traffic" if cached > 1.3 * whole else "arithmetic (transcendental functions), not memory traffic"
+    rows.append((f"bare kernel, whole arrays of {n:.0e}", whole, ""))
+    rows.append((f"bare kernel, cache-sized pieces of {piece}", cached,
+                 f"whole arrays run at {whole / cached:.0%} of it: bound by {verdict}; triad {bw / 1e9:.1f} GB/s"))
+    record["bound"] = {"whole_points_per_s": whole, "cached_points_per_s": cached, "whole_over_cached": whole / cached,
+                       "triad_GBps": bw / 1e9, "verdict": verdict}
+    return rows, record
+
+
+SPEC = """
+name = "bench-{n}"
+[axes]
+e = {{ start = 0.5, stop = 1.0, num = {a} }}
+phi = {{ start = 0.05, stop = 0.6, num = {b} }}
+phi_ratio = 1e-8
+size_ratio = {{ start = 1.0, stop = 10.0, num = {c} }}
+density_ratio = {{ start = 0.1, stop = 10.0, num = {d}, log = true }}
+"""
+
+
+def shape_for(n):
+    side = round(n ** 0.25)
+    return side, side, side, max(1, round(n / side**3))
+
+
+def bench_e2e(sizes, floor_limit):
+    rows, record = [], {}
+    for n in sizes:
+        shape = shape_for(int(n))
+        points = math.prod(shape)
+        with tempfile.TemporaryDirectory() as tmp:
+            spec = Path(tmp) / "s.toml"
+            spec.write_text(SPEC.format(n=int(n), a=shape[0], b=shape[1], c=shape[2], d=shape[3]))
+            # the child reports its own peak (VmHWM, reset at exec: getrusage of children would include the
+            # memory of this process at fork time) and CPU time
+            code = ("import resource, sys, bnp; p = bnp.run_study(bnp.load_spec(sys.argv[1]), store=sys.argv[2], "
+                    "progress=False); u = resource.getrusage(resource.RUSAGE_SELF); "
+                    "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]; "
+                    "print(p); print(u.ru_utime + u.ru_stime); print(int(hwm) * 1024)")
+            t0 = time.perf_counter()
+            r = subprocess.run([sys.executable, "-c", code, str(spec), tmp], capture_output=True, text=True)
+            wall = time.perf_counter() - t0
+            if r.returncode:
+                raise RuntimeError(r.stderr)
+            path, cpu_s, peak = r.stdout.strip().splitlines()[-3:]
+            cube = Path(path)
+            stored = cube.stat().st_size
+            cpu = float(cpu_s) / wall
+            peak = int(peak)
+            entry = {"points": points, "shape": shape, "wall_s": wall, "peak_rss_bytes": peak, "cpu_cores_busy": cpu,
+                     "bytes_stored": stored}
+            note = f"{wall:.1f} s, peak RSS {peak / 2**20:.0f} MiB, {cpu:.2f} cores busy, {stored / 2**20:.0f} MiB"
+            raw = points * 19 * 8
+            if raw <= floor_limit:
+                import xarray as xr
+
+                ds = bnp.open_cube(cube).load()
+                enc = {v: {"zlib": True, "complevel": 1, "shuffle": True,
+                           "chunksizes": ds[v].encoding["chunksizes"]} for v in ds.data_vars}
+                ds = ds.drop_encoding()
+                floor, _ = timed(lambda: ds.to_netcdf(Path(tmp) / "floor.nc", engine="netcdf4", encoding=enc))
+                entry["io_floor_s"] = floor
+                entry["ratio_to_floor"] = wall / floor
+                note += f"; I/O floor {floor:.1f} s, ratio x{wall / floor:.2f}"
+                del ds
+            rows.append((f"bnp run, {points:.2e} points", points / wall, note))
+            record[f"e2e_{points}"] = entry
+    return rows, record
+
+
+def bench_thresholds(n_lines):
+    from bnp.spec import parse_spec
+
+    side = max(2, round(n_lines ** (1 / 3)))
+    e = np.linspace(0.9, 0.999, side)
+    phi = np.linspace(0.1, 0.6, side)
+    R = np.linspace(1.2, 4.0, side)
+    E, P, S = np.meshgrid(e, phi, R, indexing="ij")
+    t_exact, _ = timed(lambda: bnp.exact_thresholds(e=E, phi=P, phi_ratio=1e-8, size_ratio=S), repeat=3)
+    with tempfile.TemporaryDirectory() as tmp:
+        spec = parse_spec(f"""
+name = "bench-thr"
+[axes]
+e = {{ start = 0.9, stop = 0.999, num = {side} }}
+phi = {{ start = 0.1, stop = 0.6, num = {side} }}
+size_ratio = {{ start = 1.2, stop = 4.0, num = {side} }}
+density_ratio = {{ start = 0.05, stop = 20, num = 60, log = true }}
+[output]
+variables = ["F_net"]
+""")
+        cube = bnp.open_cube(bnp.run_study(spec, store=tmp)).load()
+        t_generic, _ = timed(lambda: bnp.thresholds(cube), repeat=1)
+    lines = side**3
+    rows = [(f"closed-form thresholds, {lines} lines", lines / t_exact, ""),
+            (f"extraction from a cube, {lines} lines x 60", lines / t_generic, f"closed form x{t_generic / t_exact:.0f} faster")]
+    return rows, {"thresholds": {"lines": lines, "exact_per_s": lines / t_exact, "generic_per_s": lines / t_generic}}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes: a smoke test of the suite (seconds)")
+    ap.add_argument("--sizes", nargs="+", type=float, default=None, help="end-to-end study sizes (points)")
+    ap.add_argument("--json", default=None)
+    ap.add_argument("--only", nargs="+", choices=["kernel", "end to end", "thresholds"], default=None,
+                    help="run only these sections")
+    args = ap.parse_args()
+    if args.quick:
+        kernel_n, loop_n, side, sizes, lines = [10**4], 200, 4, args.sizes or [2e4], 200
+    else:
+        kernel_n, loop_n, side, sizes, lines = [10**6, 10**7], 3000, 10, args.sizes or [1e6, 1e7, 1e8], 20000
+    record = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(), "machine": platform.platform(),
+              "python": sys.version.split()[0], "numpy": np.__version__, "bnp": bnp.__version__, "quick": args.quick,
+              "env": {k: os.environ.get(k) for k in ("OPENBLAS_CORETYPE", "OMP_NUM_THREADS")}}
+    sections = [("kernel", lambda: bench_kernel(kernel_n, loop_n, side)),
+                ("end to end", lambda: bench_e2e(sizes, floor_limit=4e9)),
+                ("thresholds", lambda: bench_thresholds(lines))]
+    for title, fn in sections:
+        if args.only and title not in args.only:
+            continue
+        rows, rec = fn()
+        record.update(rec)
+        print(f"\n== {title}")
+        print(f"{'what':<48}{'points/s':>14}  notes")
+        for what, rate, note in rows:
+            print(f"{what:<48}{rate:>14.4g}  {note}")
+        sys.stdout.flush()
+    out = Path(args.json or Path(__file__).parent / "results" / f"bench-{datetime.date.today()}.json")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(record, indent=2, default=str))
+    print(f"\nrecord: {out}")
+
+
+if __name__ == "__main__":
+    main()
