@@ -198,7 +198,6 @@ def bench_e2e(sizes, floor_limit):
             note = f"{wall:.1f} s, peak RSS {peak / 2**20:.0f} MiB, {cpu:.2f} cores busy, {stored / 2**20:.0f} MiB"
             raw = points * 19 * 8
             if raw <= floor_limit:
-                import xarray as xr
 
                 ds = bnp.open_cube(cube).load()
                 enc = {v: {"zlib": True, "complevel": 1, "shuffle": True,

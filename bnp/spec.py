@@ -288,13 +288,17 @@ def parse_spec(text: str, path: str | None = None) -> Spec:
                 axes=tuple(axes), model=model, shaking=shaking, output=output, text=text, path=path)
 
 
-def load_spec(path) -> Spec:
-    """Read and validate a study spec file (see :func:`parse_spec`)."""
+def read_text(path, error=SpecError) -> str:
+    """A spec's or workflow's text, or ``error`` with one line saying why it cannot be read."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        return p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise SpecError([f"{p}: no such file"]) from None
+        raise error([f"{p}: no such file"]) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError([f"{p}: cannot be read: {exc}"]) from None
-    return parse_spec(text, str(p))
+        raise error([f"{p}: cannot be read: {exc}"]) from None
+
+
+def load_spec(path) -> Spec:
+    """Read and validate a study spec file (see :func:`parse_spec`)."""
+    return parse_spec(read_text(path), str(Path(path)))

@@ -20,7 +20,6 @@ from .physics import thresholds as exact
 from .physics.model import OUTPUTS, evaluate_arrays
 from .store import now_utc
 from .validation import check_option, check_value
-from .variables import attrs_for
 
 AXES = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio", "mass_ratio")
 MODEL_ATTRS = ("dimension", "temperature", "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")
@@ -240,8 +239,8 @@ def thresholds_path(cube_path, along: str, var: str, level: float = 0.0):
     return p.with_name(f"{p.stem}.thresholds-{tag}.nc")
 
 
-def write_thresholds(ds: xr.Dataset, path) -> "Path":
-    """Write a thresholds Dataset atomically (temporary file, then rename)."""
+def write_thresholds(ds: xr.Dataset, path):
+    """Write a thresholds Dataset atomically (temporary file, then rename); returns the path."""
     import os
     from pathlib import Path
 

@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from . import MODEL_VERSION, __version__
-from .spec import Axis, Spec, SpecError, load_spec
+from .spec import Axis, Spec, SpecError, load_spec, read_text
 
 KINDS = {
     "run": {"required": {"spec"}, "optional": set()},
@@ -85,10 +85,7 @@ class Workflow:
 def load_workflow(path) -> Workflow:
     """Read and validate a workflow; every problem is reported at once (``WorkflowError``)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise WorkflowError([f"{path}: no such file"]) from None
+    text = read_text(path, WorkflowError)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
