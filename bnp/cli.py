@@ -160,6 +160,22 @@ def _plot(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from . import compare as cmp
+    from .observations import load_table
+
+    table = load_table(args.table)
+    assume = cmp.parse_assumptions(args.assume)
+    results = cmp.compare(table, assume)
+    print(f"{table.title}\n{table.source.get('citation', '')}\n")
+    print(cmp.summary(results))
+    if args.output:
+        print(cmp.write(results, args.output))
+    if args.plot:
+        print(cmp.plot(results, table, args.plot, assume))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bnp", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"bnp {__version__}")
@@ -231,6 +247,15 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--quiet", action="store_true", help="no messages; only the report path")
     w.set_defaults(func=_workflow)
 
+    p = sub.add_parser("compare", help="an observation table (data/*.csv) against the model")
+    p.add_argument("table", help="a CSV table with its sidecar TOML, e.g. data/literature-regimes.csv")
+    p.add_argument("--assume", action="append", default=[], metavar="NAME=V[,V...][,NAME=V...]",
+                   help="values of e, phi, phi_ratio (and size_ratio, density_ratio where the source gives none) "
+                        "the table does not give; a list is swept")
+    p.add_argument("-o", "--output", help="write the comparison to OUT.csv or OUT.nc")
+    p.add_argument("--plot", help="draw the observations on the model's thresholds: FILE.png or FILE.html")
+    p.set_defaults(func=_compare)
+
     p = sub.add_parser("plot", help="plot variables of a saved cube against an axis")
     p.add_argument("cube", help="a cube file, or a study name in the store")
     p.add_argument("--x", required=True, help="the axis (or derived ratio) on the horizontal axis")
@@ -252,7 +277,7 @@ def _terminate(signum, frame):
 def main(argv=None) -> int:
     import signal
 
-    from .spec import SpecError
+    from .spec import SpecError  # (TableError and WorkflowError are SpecErrors: one line per problem)
 
     parser = build_parser()
     args = parser.parse_args(argv)

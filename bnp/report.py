@@ -64,6 +64,16 @@ def write_report(wf, products, figures, outputs, options, factor=1):
         if step.options.get("caption"):
             parts += [step.options["caption"], ""]
         parts += [f"![{sid}]({rel(png)})", "", f"[interactive version]({rel(htm)})", ""]
+    compares = [s for s in wf.steps if s.kind == "compare" and s.id in products]
+    if compares:
+        parts += ["## Comparison with experiments", "",
+                  "Each observation against the model at the same conditions; e, phi and phi_ratio are assumed "
+                  "(lists are swept) as the step says; rows whose source gives no size or density are not "
+                  "comparable unless one is assumed.", ""]
+        for s in compares:
+            assume = ", ".join(f"{k} = {v}" for k, v in s.options.get("assume", {}).items())
+            parts += [f"### {s.id}: {s.options['data']} (assumed: {assume})", "", "```", products[s.id].strip(),
+                      "```", ""]
     parts += ["## Cubes", "", "| step | study | spec hash | file |", "|---|---|---|---|"]
     for s in wf.steps:
         if s.kind == "run" and s.id in products:

@@ -53,6 +53,7 @@ KINDS = {
     "figure": {"required": {"style"}, "optional": {"cube", "thresholds", "x", "by", "sel", "panels", "title", "cols",
                                                   "caption"}},
     "report": {"required": {"claims"}, "optional": {"title"}},
+    "compare": {"required": {"data", "assume"}, "optional": set()},
 }
 REFERENCES = {"cube": "run", "thresholds": "thresholds"}
 PANEL_KEYS = {"y", "title", "x", "by", "sel", "cube", "thresholds", "threshold_vars", "hline", "logy", "logx",
@@ -132,6 +133,10 @@ def load_workflow(path) -> Workflow:
                 problems.append(f"{where}.{k}: {ref!r} is not an earlier step")
             elif kinds[ref] != REFERENCES[k]:
                 problems.append(f"{where}.{k}: {ref!r} is a {kinds[ref]} step; allowed a {REFERENCES[k]} step")
+        if kind == "compare" and isinstance(opts.get("data"), str):
+            table = path.parent / opts["data"]
+            if not table.is_file():
+                problems.append(f"{where}.data: {table} does not exist")
         if kind == "run" and isinstance(opts.get("spec"), str):
             spec_path = path.parent / opts["spec"]
             if not spec_path.is_file():
@@ -282,6 +287,11 @@ class Runner:
                                       logx=p.get("logx"), logy=p.get("logy"), ylabel=p.get("ylabel"),
                                       ylim=p.get("ylim")))
         return plots.layout(panels, o.get("cols", 2))
+
+    def _compare(self, step):
+        from .compare import workflow_step
+
+        workflow_step(self, step)
 
     def _report(self, step):
         from .report import write_report

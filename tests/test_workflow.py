@@ -38,6 +38,7 @@ def test_every_figure_and_the_report_are_written(paper_run):
                 assert "<html" in text.lower() and "cdn.bokeh.org" not in text   # inline resources: offline
     report = (base / "out" / "report.md").read_text()
     assert "| section | claim | printed | computed |" in report and "Reduced run" in report
+    assert "## Comparison with experiments" in report and "yan-1atm" in report
     assert (base / "out" / "report.html").read_text().count("<table") == 2
 
 
