@@ -129,10 +129,15 @@ def _rise_time(row, p, sizes, densities):
         x = np.geomspace(lo, densities.max(), 300)
         ds = _model(sizes, x, p)
         tau = np.where(ds.regime.values > 0, ds.rise_time.values, np.nan)
-        peaks = [_peak(tau[i], x) for i in range(len(sizes))]
-        if any(pk is None for pk in peaks):
+        found = [_peak(tau[i], x) for i in range(len(sizes))]
+        peaks = [pk for pk in found if pk is not None]
+        if not peaks:
             return "disagrees", "no interior maximum of the rise time where the intruder rises", None, None
         scale = p["phi"] if row["reference"] == "bed_bulk" else 1.0
+        if len(peaks) < len(found):
+            sizes_with = [f"{s:.3g}" for s, pk in zip(sizes, found) if pk is not None]
+            return "partly", (f"a maximum at r_l/r_s = {', '.join(sizes_with)} only, at rho_l/rho_s "
+                              f"{min(peaks):.3g} to {max(peaks):.3g}"), None, None
         rel = [pk / scale for pk in peaks]
         predicted = f"peak at {min(rel):.3g}" + (f" to {max(rel):.3g}" if max(rel) > min(rel) else "") + \
             (" x bulk density" if scale != 1 else " x rho_s")
@@ -179,11 +184,15 @@ def compare(table, assume: dict | None = None) -> list[dict]:
             p.update({n: row[n] for n in ("e", "phi", "phi_ratio") if row.get(n) is not None})
             notes: list[str] = []
             sizes = _axis(row, "size_ratio", assumed_axes, notes)
-            densities = _axis(row, "density_ratio", assumed_axes, notes)
-            if densities is None and table.kind in ("threshold",) and row["quantity"] == "density_ratio":
-                densities = np.array([1.0])
-            if densities is None and table.kind == "rise_time" and row["along"] == "density_ratio":
-                densities = np.array([1e-3, 10.0])
+            along_density = (table.kind == "threshold" and row["quantity"] == "density_ratio") or \
+                (table.kind == "rise_time" and row["along"] == "density_ratio")
+            if along_density:                  # the curve itself spans the density ratios: no assumed value
+                lo, hi = row.get("density_ratio_min"), row.get("density_ratio_max")
+                densities = np.array([max(lo or 1e-3, 1e-3), hi or 10.0])
+                if lo is None or hi is None:
+                    notes.append(f"density ratios {densities[0]:g} to {densities[1]:g} searched")
+            else:
+                densities = _axis(row, "density_ratio", assumed_axes, notes)
             result = {"table": table.path.name, "id": row["id"], "kind": table.kind, "precision": row["precision"],
                       **{k: p[k] for k in ("e", "phi", "phi_ratio")},
                       "observed": _observed_text(table.kind, row), "value_observed": row.get("value")}
@@ -225,8 +234,9 @@ def summary(results) -> str:
         agree = [r for r in rs if r["verdict"] == "agrees"]
         where = ""
         if agree and len(agree) < len(rs):
+            keys = ("e", "phi", "phi_ratio") + tuple(k for k in rs[0] if k.startswith("assumed_"))
             where = " (agrees for " + "; ".join(
-                ", ".join(f"{k}={r[k]:g}" for k in ("e", "phi", "phi_ratio")) for r in agree[:6]) + \
+                ", ".join(f"{k.removeprefix('assumed_')}={r[k]:g}" for k in keys) for r in agree[:6]) + \
                 (" ..." if len(agree) > 6 else "") + ")"
         counts = ", ".join(f"{v}: {verdicts.count(v)}" for v in dict.fromkeys(verdicts))
         first = rs[0]
