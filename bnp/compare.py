@@ -277,8 +277,6 @@ def write(results, path):
 
 def plot(results, table, path, assume):
     """Observations (ranges as boxes, thresholds as points) on the model's R_rho1/R_rho2 curves over r_l/r_s."""
-    import holoviews as hv
-
     from . import plots
 
     hv = plots._hv()

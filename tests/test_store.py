@@ -105,7 +105,8 @@ def test_grid_is_lazy_until_written(tmp_path):
 
 
 def test_chunk_shape_is_even_and_bounded():
-    assert chunk_shape((1000, 1000), 10_000) == (125, 63) or np.prod(chunk_shape((1000, 1000), 10_000)) <= 10_000
+    c = chunk_shape((1000, 1000), 10_000)
+    assert np.prod(c) <= 10_000 and np.prod(c) > 10_000 / 4 and max(c) <= 2 * min(c)   # bounded, not tiny, even
     c = chunk_shape((3, 400, 50, 50), 131072)
     assert np.prod(c) <= 131072 and c[0] == 3
     assert chunk_shape((10, 10), 1000) == (10, 10)
