@@ -45,10 +45,9 @@ def _point(cube, **overrides):
     """The model at one point with the cube's fixed parameters and model options."""
     import bnp
 
-    a = cube.attrs
-    kw = {"dimension": int(a["dimension"]), "temperature": a["temperature"], "Gamma": float(a["Gamma"]),
-          "drag_prefactor": float(a["drag_prefactor"]), "amplitude_ratio": float(a["amplitude_ratio"]),
-          "bed_height": float(a["bed_height"])}
+    from .grid import cube_model_options
+
+    kw = cube_model_options(cube.attrs)
     for n in ("e", "phi", "phi_ratio", "size_ratio"):
         if n in cube.coords and cube[n].ndim == 0:
             kw[n] = float(cube[n])
@@ -66,14 +65,14 @@ def _window_extent(thr, by):
 
 
 def _peaks(cube, by):
-    """(density ratio, height) of the rise-time maximum for each value of ``by``, BNP zone only."""
+    """(density ratio, height, interior?) of the rise-time maximum for each value of ``by``, BNP zone only."""
+    from .compare import interior_peak
+
     out = {}
     for v in cube[by].values:
         c = cube.sel({by: v})
-        tau = np.where((c.regime.values > 0) & np.isfinite(c.rise_time.values), c.rise_time.values, -np.inf)
-        k = int(np.argmax(tau))
-        interior = 0 < k < tau.size - 1 and np.isfinite(tau[k])
-        out[float(v)] = (float(c.density_ratio[k]), float(tau[k]), interior)
+        pk = interior_peak(np.where(c.regime.values > 0, c.rise_time.values, np.nan), c.density_ratio.values)
+        out[float(v)] = (pk[0], pk[1], True) if pk else (float("nan"), float("nan"), False)
     return out
 
 

@@ -106,14 +106,11 @@ def _point(args) -> int:
 
     kwargs = {k: getattr(args, k) for k in ("e", "phi", "phi_ratio", "size_ratio", "dimension", "temperature",
                                              "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")}
-    if args.mass_ratio is not None and args.density_ratio is not None:
-        raise ValueError("--density-ratio, --mass-ratio: both given; give exactly one of them")
-    if args.mass_ratio is not None:
-        kwargs["mass_ratio"] = args.mass_ratio
-    else:
-        kwargs["density_ratio"] = 1.0 if args.density_ratio is None else args.density_ratio
+    neither = args.mass_ratio is None and args.density_ratio is None
+    kwargs["density_ratio"] = 1.0 if neither else args.density_ratio      # evaluate refuses both
+    kwargs["mass_ratio"] = args.mass_ratio
     ds = evaluate(**kwargs)
-    print("parameters: " + ", ".join(f"{k}={v}" for k, v in kwargs.items()))
+    print("parameters: " + ", ".join(f"{k}={v}" for k, v in kwargs.items() if v is not None))
     for name, (units, long_name) in VARIABLES.items():
         print(f"  {name:<14} {float(ds[name]):>+18.10g}  {units:<16} {long_name}")
     return 0
@@ -154,8 +151,7 @@ def _plot(args) -> int:
     from .store import open_cube
 
     ds = open_cube(args.cube, args.store)
-    obj = plots.lines(ds, args.x, args.y, by=args.by, sel=parse_selection(args.sel), title=args.title or "",
-                      hline=0.0 if any(v.startswith("F_") for v in args.y) else None)
+    obj = plots.lines(ds, args.x, args.y, by=args.by, sel=parse_selection(args.sel), title=args.title or "")
     print(plots.save(obj, args.output))
     return 0
 

@@ -105,12 +105,14 @@ def _threshold(row, p, sizes, densities):
     return ("agrees" if ok else "disagrees"), predicted, mid, (mid - row["value"]) / row["value"]
 
 
-def _peak(tau_line, x):
+def interior_peak(tau_line, x):
+    """(position, height) of the maximum of a rise-time curve where it is finite, or None if the maximum is at
+    an end of the curve (no interior peak). Sinking points are passed as NaN."""
     finite = np.isfinite(tau_line)
     if finite.sum() < 3:
         return None
-    k = int(np.nanargmax(np.where(finite, tau_line, -np.inf)))
-    return float(x[k]) if 0 < k < len(x) - 1 else None
+    k = int(np.argmax(np.where(finite, tau_line, -np.inf)))
+    return (float(x[k]), float(tau_line[k])) if 0 < k < len(x) - 1 else None
 
 
 def _rise_time(row, p, sizes, densities):
@@ -129,7 +131,8 @@ def _rise_time(row, p, sizes, densities):
         x = np.geomspace(lo, densities.max(), 300)
         ds = _model(sizes, x, p)
         tau = np.where(ds.regime.values > 0, ds.rise_time.values, np.nan)
-        found = [_peak(tau[i], x) for i in range(len(sizes))]
+        found = [interior_peak(tau[i], x) for i in range(len(sizes))]
+        found = [pk[0] if pk else None for pk in found]
         peaks = [pk for pk in found if pk is not None]
         if not peaks:
             return "disagrees", "no interior maximum of the rise time where the intruder rises", None, None

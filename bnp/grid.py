@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from .model import evaluate
+from .physics.forces import density_ratio_from_mass, mass_ratio_from_density
 from .spec import Spec
 from .variables import attrs_for
 
@@ -54,11 +55,10 @@ def derived_ratio(spec: Spec, coords: dict[str, xr.DataArray]) -> tuple[str, xr.
     """The ratio that is not an axis (mass_ratio for a density_ratio axis and vice versa), over the dims it needs."""
     d = spec.model["dimension"]
     size = coords["size_ratio"]
-    # m_l/m_s = (rho_l/rho_s) R^d, in xarray arithmetic so the result keeps the dims it depends on
     if spec.ratio_axis == "density_ratio":
-        name, values = "mass_ratio", coords["density_ratio"] * size**d
+        name, values = "mass_ratio", mass_ratio_from_density(coords["density_ratio"], size, d)
     else:
-        name, values = "density_ratio", coords["mass_ratio"] / size**d
+        name, values = "density_ratio", density_ratio_from_mass(coords["mass_ratio"], size, d)
     return name, values.drop_vars(list(values.coords)).assign_attrs(attrs_for(name))
 
 
@@ -94,6 +94,21 @@ def block_slices(chunks: tuple[tuple[int, ...], ...]):
     offsets = [np.concatenate([[0], np.cumsum(c)]) for c in chunks]
     for idx in np.ndindex(*(len(c) for c in chunks)):
         yield idx, tuple(slice(int(o[i]), int(o[i + 1])) for o, i in zip(offsets, idx))
+
+
+#: the model options every cube records in its attributes (bnp.study.provenance writes them)
+MODEL_ATTRS = ("dimension", "temperature", "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")
+
+
+def cube_model_options(attrs) -> dict:
+    """The ``bnp.evaluate`` options a cube was computed with, from its attributes (written by ``bnp run``)."""
+    missing = [k for k in MODEL_ATTRS if k not in attrs]
+    if missing:
+        raise ValueError(f"the cube lacks the model attributes {', '.join(missing)}; was it written by bnp run?")
+    opts = {"dimension": int(attrs["dimension"]), "temperature": str(attrs["temperature"])}
+    opts.update({k: float(attrs[k]) for k in ("drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")})
+    opts.update({k: None if str(attrs.get(k, "e")) == "e" else float(attrs[k]) for k in ("e_ll", "e_ls", "e_ss")})
+    return opts
 
 
 def _model_options(spec: Spec) -> dict:

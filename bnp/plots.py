@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+SIGNED_UNITS = ("m_s g", "A omega")      # forces and velocities: a zero line by default
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"]
 
 
@@ -93,8 +94,10 @@ def _curve_data(ds, x, y):
 
 def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = None, title: str = "",
           thresholds: xr.Dataset | None = None, logx: bool | None = None, logy: bool | None = None,
-          hline: float | None = None, ylabel: str | None = None, ylim=None):
-    """Curves of ``y`` (a name or a list of names) against ``x``; one curve per value of ``by`` if given."""
+          hline="auto", ylabel: str | None = None, ylim=None):
+    """Curves of ``y`` (a name or a list of names) against ``x``; one curve per value of ``by`` if given.
+
+    ``hline``: a horizontal reference line; "auto" draws y = 0 for signed quantities (forces, velocities)."""
     hv = _hv()
     ys = [y] if isinstance(y, str) else list(y)
     for name in ys:
@@ -122,10 +125,12 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
                                color=COLORS[k % len(COLORS)]))
             k += 1
     overlay = hv.Overlay(curves)
+    if hline == "auto":
+        hline = 0.0 if ds[ys[0]].attrs.get("units") in SIGNED_UNITS else None
     if hline is not None:
         overlay = overlay * opts(hv.HLine(hline), color="black", linewidth=0.6)
     if thresholds is not None:
-        for v in _threshold_values(thresholds, sel, by, groups):
+        for v in _threshold_values(thresholds, sel):
             overlay = overlay * opts(hv.VLine(v), color="gray", linestyle="dashed")
     if len(curves) == 1:
         overlay = opts(overlay, show_legend=False)
@@ -138,7 +143,7 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
     return opts(styled, ylim=tuple(ylim)) if ylim is not None else styled
 
 
-def _threshold_values(thr, sel, by, groups):
+def _threshold_values(thr, sel):
     t = _select(thr, {k: v for k, v in (sel or {}).items() if k in thr.dims})
     vals = np.ravel(t["threshold"].values)
     return sorted(set(float(v) for v in vals[np.isfinite(vals)]))

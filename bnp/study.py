@@ -63,7 +63,7 @@ def provenance(spec: Spec) -> dict:
         "dimension": spec.model["dimension"],
         "temperature": spec.model["temperature"],
         "drag_prefactor": spec.model["drag_prefactor"],
-        **{f"{k}": v for k, v in spec.shaking.items()},
+        **spec.shaking,
         **{k: ("e" if v is None else v) for k, v in spec.model.items() if k.startswith("e_")},
     }
     attrs.update({f"version_{k}": v for k, v in versions().items()})

@@ -16,13 +16,13 @@ import xarray as xr
 from scipy.optimize import elementwise
 
 from . import __version__
+from .grid import MODEL_ATTRS, cube_model_options
 from .physics import thresholds as exact
 from .physics.model import OUTPUTS, evaluate_arrays
 from .store import now_utc
 from .validation import check_option, check_value
 
 AXES = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio", "mass_ratio")
-MODEL_ATTRS = ("dimension", "temperature", "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")
 
 THRESHOLD_ATTRS = {
     "R_rho1": ("1", "lower threshold density ratio R_rho1 (rises below, sinks above)"),
@@ -51,10 +51,7 @@ def exact_thresholds(*, e, phi, phi_ratio, size_ratio, dimension=3, temperature=
               "e_ss": e if e_ss is None else e_ss, "phi": phi, "phi_ratio": phi_ratio, "size_ratio": size_ratio}
     check_value("e", e)
     for name, v in values.items():
-        if not isinstance(v, xr.DataArray):
-            check_value(name, v)
-        else:
-            check_value(name, v.values)
+        check_value(name, v.values if isinstance(v, xr.DataArray) else v)
 
     def kernel(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio):
         m1, m2 = exact.mass_ratio_thresholds(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension,
@@ -94,15 +91,8 @@ def critical_size_ratio(e, phi, phi_ratio, dimension=3, *, e_ll=None, e_ls=None,
 
 
 def _model_of(cube: xr.Dataset) -> dict:
-    missing = [k for k in MODEL_ATTRS if k not in cube.attrs]
-    if missing:
-        raise ValueError(f"the cube lacks the model attributes {', '.join(missing)}; was it written by bnp run?")
-    a = cube.attrs
-    m = {"dimension": int(a["dimension"]), "equipartition": a["temperature"] == "equipartition",
-         "drag_prefactor": float(a["drag_prefactor"]), "Gamma": float(a["Gamma"]),
-         "amplitude_ratio": float(a["amplitude_ratio"]), "bed_height": float(a["bed_height"])}
-    for k in ("e_ll", "e_ls", "e_ss"):
-        m[k] = None if str(a.get(k, "e")) == "e" else float(a[k])
+    m = cube_model_options(cube.attrs)
+    m["equipartition"] = m.pop("temperature") == "equipartition"
     return m
 
 

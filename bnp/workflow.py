@@ -283,7 +283,7 @@ class Runner:
                 thr = thr.assign(threshold=xr_stack(thr, p["threshold_vars"]))
             panels.append(plots.lines(cube, p.get("x", o.get("x")), p["y"], by=p.get("by", o.get("by")),
                                       sel={**o.get("sel", {}), **p.get("sel", {})}, title=p.get("title", ""),
-                                      thresholds=thr, hline=p.get("hline", 0.0 if "F_" in str(p["y"]) else None),
+                                      thresholds=thr, hline=p.get("hline", "auto"),
                                       logx=p.get("logx"), logy=p.get("logy"), ylabel=p.get("ylabel"),
                                       ylim=p.get("ylim")))
         return plots.layout(panels, o.get("cols", 2))

@@ -13,13 +13,13 @@ __all__ = ["mass_ratio_from_density", "density_ratio_from_mass", "segregation_fo
 
 
 def mass_ratio_from_density(density_ratio, size_ratio, dimension):
-    """m_l/m_s = (rho_l/rho_s) (r_l/r_s)^d."""
-    return np.asarray(density_ratio, dtype=float) * np.asarray(size_ratio, dtype=float) ** dimension
+    """m_l/m_s = (rho_l/rho_s) (r_l/r_s)^d (numbers, arrays or DataArrays, whose dims are kept)."""
+    return density_ratio * size_ratio**dimension
 
 
 def density_ratio_from_mass(mass_ratio, size_ratio, dimension):
-    """rho_l/rho_s = (m_l/m_s) (r_l/r_s)^(-d)."""
-    return np.asarray(mass_ratio, dtype=float) / np.asarray(size_ratio, dtype=float) ** dimension
+    """rho_l/rho_s = (m_l/m_s) (r_l/r_s)^(-d) (numbers, arrays or DataArrays, whose dims are kept)."""
+    return mass_ratio / size_ratio**dimension
 
 
 def net_force(Z_ratio, T_ratio, mass_ratio):

@@ -27,9 +27,9 @@ def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_rat
     inputs = (e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio, mass_ratio, drag_prefactor, Gamma,
               amplitude_ratio, bed_height)
     if mass_ratio is None:
-        mass_ratio = forces.mass_ratio_from_density(density_ratio, size_ratio, d)
+        mass_ratio = forces.mass_ratio_from_density(np.asarray(density_ratio, dtype=float), size_ratio, d)
     else:
-        density_ratio = forces.density_ratio_from_mass(mass_ratio, size_ratio, d)
+        density_ratio = forces.density_ratio_from_mass(np.asarray(mass_ratio, dtype=float), size_ratio, d)
     phi_l, phi_s = mixture.species_volume_fractions(phi, phi_ratio)
     chi_ll, chi_ls, chi_ss = mixture.contact_values(phi_l, phi_s, size_ratio, d)
     Z_l, Z_s = mixture.compressibility_factors(phi_l, phi_s, size_ratio, chi_ll, chi_ls, chi_ss, d)
