@@ -5,7 +5,7 @@
 Prints a table per section and writes a JSON record (default benchmarks/results/bench-DATE.json):
 
 - kernel: points per second of bnp.evaluate (all cube variables) on random points of the valid domain, one core
-  and all cores; the per-point baseline (a Python loop calling scipy's brentq on eq. Gratio, then the forces) and
+  and all cores; the T_l/T_s solve of eq. (Gratio) alone against brentq point by point; the per-point baseline (a Python loop calling scipy's brentq on eq. Gratio, then the forces) and
   xyzpy's Runner.run_combos on that same per-point function over a 10^4-point grid; the ratios; what bounds the
   kernel (memory traffic, measured with a counted number of array passes and a measured triad bandwidth).
 - end to end: `bnp run` of studies of the given sizes: wall time, peak resident memory, CPU use, bytes stored,
@@ -55,9 +55,7 @@ def per_point(e, phi, phi_ratio, size_ratio, density_ratio):
     chi = mixture.contact_values(phi_l, phi_s, size_ratio, d)
     Z_l, Z_s = mixture.compressibility_factors(phi_l, phi_s, size_ratio, *chi, d)
     C = temperature.gratio_coefficients(phi_l, phi_s, size_ratio, m, *chi, e, e, e, d)
-    c = tuple(float(x) for x in C)
-    T = brentq(lambda RT: temperature.gratio_residual(RT, *c, m), 1e-12, 1e15, xtol=1e-300,
-               rtol=4 * np.finfo(float).eps, maxiter=500)
+    T = brentq_T_ratio(tuple(float(x) for x in C), m)
     F = forces.segregation_forces(Z_l / Z_s, T, size_ratio, m, d)
     a = dynamics.alpha(m, Z_l / Z_s, T)
     T_bed = dynamics.bed_temperature(phi_s, 10.0, size_ratio, e)
@@ -66,6 +64,19 @@ def per_point(e, phi, phi_ratio, size_ratio, density_ratio):
                T_bed=T_bed, u_rel=dynamics.steady_velocity(a, b, 5.0), rise_time=dynamics.rise_time(a, b, 5.0, 0.01),
                regime=np.sign(F["F_net"]), mass_ratio=m, density_ratio=density_ratio)
     return tuple(float(out[v]) for v in OUT_VARS)
+
+
+def gratio_coefficients_of(args):
+    e, R = args["e"], args["size_ratio"]
+    m = args["density_ratio"] * R**3
+    phi_l, phi_s = mixture.species_volume_fractions(args["phi"], args["phi_ratio"])
+    chis = mixture.contact_values(phi_l, phi_s, R, 3)
+    return temperature.gratio_coefficients(phi_l, phi_s, R, m, *chis, e, e, e, 3), m
+
+
+def brentq_T_ratio(c, m):
+    return brentq(lambda RT: temperature.gratio_residual(RT, *c, m), 1e-12, 1e15, xtol=1e-300,
+                  rtol=4 * np.finfo(float).eps, maxiter=500)
 
 
 def timed(fn, repeat=1):
@@ -101,6 +112,18 @@ def bench_kernel(n_points, loop_points, grid_side):
         rows.append((f"bnp.evaluate, {n:.0e} points, one core", n / t1, ""))
         rows.append((f"bnp.evaluate, {n:.0e} points, {workers} cores", n / tn, f"x{t1 / tn:.2f} over one core"))
         record[f"kernel_{n}"] = {"one_core": n / t1, "all_cores": n / tn, "cores": workers}
+    # the T_l/T_s solve of eq. (Gratio) alone: vectorised against brentq point by point, same points
+    C, m = gratio_coefficients_of(sample(n_points[-1], seed=11))
+    t_solve, _ = timed(lambda: temperature.temperature_ratio(*C, m), repeat=2)
+    k = loop_points
+    C_k, m_k = tuple(c[:k] for c in C), m[:k]
+    t_solve_loop, ref_T = timed(lambda: [brentq_T_ratio(tuple(float(c[i]) for c in C_k), m_k[i]) for i in range(k)])
+    solve_diff = float(np.max(np.abs(temperature.temperature_ratio(*C_k, m_k) - ref_T) / np.array(ref_T)))
+    rows.append((f"T_l/T_s solve alone, {n_points[-1]:.0e} points", n_points[-1] / t_solve,
+                 f"x{(n_points[-1] / t_solve) / (k / t_solve_loop):.0f} over brentq per point; max rel. diff "
+                 f"{solve_diff:.1e}"))
+    record["T_ratio_solve"] = {"points_per_s": n_points[-1] / t_solve, "brentq_points_per_s": k / t_solve_loop,
+                               "max_rel_diff": solve_diff}
     args = sample(loop_points, seed=7)
     t_loop, ref = timed(lambda: [per_point(*(args[k][i] for k in args)) for i in range(loop_points)])
     t_vec, vec = timed(lambda: bnp.evaluate(**args), repeat=5)

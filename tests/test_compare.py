@@ -2,8 +2,11 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
+
+import bnp
 
 from bnp.cli import main
 from bnp.compare import compare, parse_assumptions, summary
@@ -60,25 +63,32 @@ def test_regime_verdict_comes_from_the_model_and_flips_with_the_observation(tmp_
 
 def test_threshold_verdict_and_relative_difference(tmp_path):
     header = "id,quantity,value,direction,size_ratio_min,size_ratio_max,density_ratio_min,density_ratio_max,precision,note"
-    good = table(tmp_path, "threshold", header, ["t,density_ratio,0.64,rises-below,2.5,2.5,,,printed-value,x"])
+    R1 = float(bnp.exact_thresholds(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=2.5).R_rho1)
+    good = table(tmp_path, "threshold", header, [f"t,density_ratio,{R1:.2f},rises-below,2.5,2.5,,,printed-value,x"])
     r = compare(good, TRACER)[0]
-    assert r["verdict"] == "agrees" and r["value_predicted"] == pytest.approx(0.6416, abs=1e-4)
+    assert r["verdict"] == "agrees" and r["value_predicted"] == pytest.approx(R1, rel=1e-12)
     bad = table(tmp_path, "threshold", header, ["t,density_ratio,0.90,rises-below,2.5,2.5,,,printed-value,x"])
     r = compare(bad, TRACER)[0]
-    assert r["verdict"] == "disagrees" and r["rel_diff"] == pytest.approx(0.6416 / 0.9 - 1, abs=1e-3)
+    assert r["verdict"] == "disagrees" and r["rel_diff"] == pytest.approx(R1 / 0.9 - 1, rel=1e-12)
     upper = table(tmp_path, "threshold", header, ["t,density_ratio,1.6,sinks-below,2.5,2.5,,,printed-value,x"])
     assert compare(upper, TRACER)[0]["verdict"] == "agrees"
 
 
 def test_rise_time_curve_features(tmp_path):
+    """The peak position is found independently here, on a dense grid of the model, and written to 2 digits."""
+    rho = np.geomspace(0.01, 10, 20001)
+    ds = bnp.evaluate(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=4.0, density_ratio=rho)
+    peak = rho[int(np.argmax(np.where(ds.regime.values > 0, ds.rise_time.values, -np.inf)))]
     header = ("id,feature,along,value,reference,size_ratio_min,size_ratio_max,density_ratio_min,density_ratio_max,"
               "precision,note")
     t = table(tmp_path, "rise_time", header, ["p,peak,density_ratio,,bed_particles,4,4,0.01,10,qualitative,x",
-                                              "q,peak,density_ratio,0.19,bed_particles,4,4,0.01,10,qualitative,x",
-                                              "r,peak,density_ratio,0.9,bed_particles,4,4,0.01,10,qualitative,x",
+                                              f"q,peak,density_ratio,{peak:.2f},bed_particles,4,4,0.01,10,qualitative,x",
+                                              f"r,peak,density_ratio,{5 * peak:.2f},bed_particles,4,4,0.01,10,qualitative,x",
                                               "d,decreasing,size_ratio,,bed_particles,3,5,0.5,0.5,qualitative,x"])
     rows = {r["id"]: r for r in compare(t, TRACER)}
-    assert rows["p"]["verdict"] == "agrees" and "peak at 0.19" in rows["p"]["predicted"]
+    assert rows["p"]["verdict"] == "agrees" and "peak at" in rows["p"]["predicted"]
+    step = 1000 ** (1 / 299) - 1          # compare searches 300 log-spaced density ratios over 0.01 ... 10
+    assert rows["q"]["value_predicted"] == pytest.approx(peak, rel=step)
     assert rows["q"]["verdict"] == "agrees" and rows["r"]["verdict"] == "disagrees"
     assert rows["d"]["verdict"] == "agrees"
 

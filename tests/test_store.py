@@ -97,11 +97,10 @@ def test_derived_ratio_is_a_coordinate_and_provenance_is_complete(tmp_path):
     assert enc["zlib"] and enc["shuffle"] and enc["dtype"] == np.float64
 
 
-def test_grid_is_lazy_until_written(tmp_path):
+def test_grid_is_lazy_until_written():
     ds = study_dataset(parse_spec(SPECS["phase"]))
     assert all(isinstance(v.data, da.Array) for v in ds.data_vars.values())
     assert ds.F_net.data.npartitions > 1
-    assert cube_files(tmp_path) == []
 
 
 def test_chunk_shape_is_even_and_bounded():

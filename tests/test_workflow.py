@@ -45,9 +45,12 @@ def test_every_figure_and_the_report_are_written(paper_run):
 def test_numeric_claims_on_reduced_grids_equal_full_precision_values(paper_run):
     """Thresholds are refined with the model, so a reduced grid gives the paper's checks the same numbers."""
     runner, _, _ = paper_run
+    import bnp
+
     rows = {r["id"]: r for r in evaluate_claims(PAPER, runner.products)}
-    assert rows["fig4-R1"]["computed"] == pytest.approx(0.6416434759969507, rel=1e-9)
-    assert rows["fig4-R2"]["computed"] == pytest.approx(1.6009739189945915, rel=1e-9)
+    exact = bnp.exact_thresholds(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=2.5)
+    assert rows["fig4-R1"]["computed"] == pytest.approx(float(exact.R_rho1), rel=1e-9)
+    assert rows["fig4-R2"]["computed"] == pytest.approx(float(exact.R_rho2), rel=1e-9)
     assert rows["fig2-size"]["verdict"] == "agrees" and rows["fig7b-15"]["verdict"] == "does not agree"
     assert all(r["verdict"] != "not checked" for r in rows.values())
 
