@@ -24,6 +24,7 @@ import numpy as np
 from scipy.optimize import elementwise
 
 from .mixture import compressibility_factors, contact_values, species_volume_fractions
+from .temperature import gratio_coefficients
 
 __all__ = ["threshold_quadratic", "mass_ratio_thresholds", "critical_size_ratio", "SIZE_RATIO_SEARCH"]
 
@@ -42,8 +43,10 @@ def threshold_quadratic(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension=
     R_sl = 1.0 / R
     y = np.sqrt(1.0 + 1.0 / Zr)
     P = (1.0 + R_sl) ** (d - 1) * chi_ls
-    A1 = 2.0 ** (d - 1) * (1.0 - e_ll**2) * phi_l * R_sl**d * chi_ll * Zr**-1.5
-    C4 = -(2.0 ** (d - 1)) * (1.0 - e_ss**2) * phi_s * R_sl ** (d - 1) * chi_ss
+    # C1 is proportional to (m_s/m_l)^(3/2), so at R_T = m/Z_r the term C1 R_T^(3/2) is C1(m = 1) Z_r^(-3/2);
+    # C4 does not depend on the masses
+    C1_unit, _, _, C4 = gratio_coefficients(phi_l, phi_s, R, 1.0, chi_ll, chi_ls, chi_ss, e_ll, e_ls, e_ss, d)
+    A1 = C1_unit * Zr**-1.5
     a2 = np.sqrt(2.0) * (1.0 - e_ls**2) * P * y**3
     a3 = 2.0 * np.sqrt(2.0) * (1.0 + e_ls) * P * y
     K = A1 + C4
