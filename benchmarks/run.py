@@ -114,7 +114,9 @@ def bench_kernel(n_points, loop_points, grid_side):
         record[f"kernel_{n}"] = {"one_core": n / t1, "all_cores": n / tn, "cores": workers}
     # the T_l/T_s solve of eq. (Gratio) alone: vectorised against brentq point by point, same points
     C, m = gratio_coefficients_of(sample(n_points[-1], seed=11))
-    t_solve, _ = timed(lambda: temperature.temperature_ratio(*C, m), repeat=2)
+    piece = bnp.model.PIECE                          # in the pieces bnp.evaluate uses, so that it stays in cache
+    t_solve, _ = timed(lambda: [temperature.temperature_ratio(*(c[i:i + piece] for c in C), m[i:i + piece])
+                                for i in range(0, len(m), piece)], repeat=2)
     k = loop_points
     C_k, m_k = tuple(c[:k] for c in C), m[:k]
     t_solve_loop, ref_T = timed(lambda: [brentq_T_ratio(tuple(float(c[i]) for c in C_k), m_k[i]) for i in range(k)])
@@ -163,7 +165,6 @@ def bench_kernel(n_points, loop_points, grid_side):
                          density_ratio=args["density_ratio"][sl])
     n = len(args["e"])
     t_whole, _ = timed(lambda: evaluate_arrays(**kw(slice(None))), repeat=2)
-    piece = 32768
     t_cached, _ = timed(lambda: [evaluate_arrays(**kw(slice(i, i + piece))) for i in range(0, n, piece)], repeat=2)
     whole, cached = n / t_whole, n / t_cached
     bw = triad_bandwidth()

@@ -2,7 +2,7 @@
 
 __version__ = "0.1.0"
 #: bumped whenever a change alters any computed number (it enters the cache keys of stored cubes)
-MODEL_VERSION = "1"
+MODEL_VERSION = "2"
 
 from .model import evaluate  # noqa: E402
 from .spec import load_spec  # noqa: E402

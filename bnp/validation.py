@@ -35,6 +35,10 @@ def check_value(name: str, value) -> np.ndarray:
         x = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"{name} = {value!r} is not a number; allowed: {allowed}") from None
+    # every allowed range is an interval, so the extremes decide (NaN propagates through min and max): two fast
+    # reductions instead of a test of every value; the values are looked at one by one only to report a problem
+    if x.size > 2 and np.all(test(np.array([x.min(), x.max()]))):
+        return x
     ok = test(x)
     if not np.all(ok):
         bad = x[~ok] if x.ndim else x

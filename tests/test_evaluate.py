@@ -91,6 +91,8 @@ def test_equipartition_option():
     (dict(dimension=4), ["dimension = 4", "allowed: 2, 3"]),
     (dict(temperature="maxwell"), ["temperature = 'maxwell'", "'barrat-trizac', 'equipartition'"]),
     (dict(phi=np.array([0.3, 1.0, 2.0])), ["phi: 2 of 3 values", "(first: 1.0)"]),
+    (dict(phi=np.array([0.3, 0.4, np.nan, 0.5])), ["phi: 1 of 4 values", "(first: nan)"]),
+    (dict(size_ratio=np.array([1.0, 2.0, np.inf, 3.0, 4.0])), ["size_ratio: 1 of 5 values", "(first: inf)"]),
     (dict(phi="dense"), ["phi = 'dense' is not a number"]),
 ])
 def test_bad_input_is_a_value_error_naming_parameter_value_and_range(kwargs, words):
@@ -157,3 +159,20 @@ def test_large_inputs_evaluated_in_pieces_equal_the_direct_evaluation_bit_for_bi
     parts = [bnp.evaluate(**{k: v[i:i + 5000] for k, v in kw.items()}) for i in range(0, n, 5000)]
     for name in whole.data_vars:
         np.testing.assert_array_equal(whole[name].values, np.concatenate([p[name].values for p in parts]))
+
+
+@given(st.sampled_from(["e", "phi", "phi_ratio", "size_ratio", "Gamma"]),
+       st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), min_size=0, max_size=12))
+def test_check_value_accepts_exactly_the_arrays_whose_every_value_is_allowed(name, values):
+    """The fast path (the extremes of an interval) decides as the value-by-value test does, NaN and inf included."""
+    from bnp.validation import RANGES, check_value
+
+    x = np.array(values, dtype=float)
+    allowed = bool(np.all(RANGES[name][0](x)))
+    try:
+        check_value(name, x)
+        accepted = True
+    except ValueError as err:
+        accepted = False
+        assert str(err).startswith(f"{name}: ") and "\n" not in str(err)
+    assert accepted == allowed

@@ -40,6 +40,15 @@ def test_chi_ls_equals_chi_sl(phi, q, R, d):
 
 
 @given(phis, fractions, ratios, dims)
+def test_contact_values_equal_eq_chi_of_each_pair(phi, q, R, d):
+    """contact_values shares 1 - phi and xi between the pairs; each value is eq. (chi) of its pair to round-off."""
+    phi_l, phi_s = mixture.species_volume_fractions(phi, q)
+    pairs = [(1.0, R, 1.0), (1.0, R, R), (1.0 / R, 1.0, 1.0)]                      # (R_il, R_is, R_ij): ll, ls, ss
+    direct = [mixture.radial_distribution_contact(phi_l, phi_s, *p, d) for p in pairs]
+    np.testing.assert_allclose(mixture.contact_values(phi_l, phi_s, R, d), direct, rtol=1e-14)
+
+
+@given(phis, fractions, ratios, dims)
 def test_contact_values_exceed_ideal_gas_and_Z_ratio_is_mass_free(phi, q, R, d):
     """chi_ij > 1/(1 - phi) > 1, and Z_l, Z_s take no mass argument at all (Z_l/Z_s is mass-independent)."""
     phi_l, phi_s = mixture.species_volume_fractions(phi, q)
@@ -47,6 +56,12 @@ def test_contact_values_exceed_ideal_gas_and_Z_ratio_is_mass_free(phi, q, R, d):
     assert np.all(chis >= 1 / (1 - phi) * (1 - 1e-15))
     Z_l, Z_s = mixture.compressibility_factors(phi_l, phi_s, R, *chis, d)
     assert Z_l > 1 and Z_s > 1
+
+
+@given(st.floats(1e-3, 1e3), st.sampled_from([1, 2, 3, 4]))
+def test_ipow_is_power(x, n):
+    """The repeated-multiplication power used on the kernel's hot path equals x**n to round-off."""
+    assert mixture.ipow(x, n) == pytest.approx(x**n, rel=4e-16 * n)
 
 
 def test_volume_fractions_split_and_tracer_limit():

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .mixture import ipow
+
 __all__ = ["bed_temperature", "bed_temperature_dimensional", "alpha", "beta_0", "beta", "relative_velocity",
            "position", "steady_velocity", "rise_time", "forcing"]
 
@@ -49,7 +51,7 @@ def beta_0(phi_s, chi_ls, size_ratio, mass_ratio, dimension=3, drag_prefactor=DR
     """
     R = np.asarray(size_ratio, dtype=float)
     m = np.asarray(mass_ratio, dtype=float)
-    K_ls = drag_prefactor * phi_s * chi_ls * (1.0 + R) ** dimension
+    K_ls = drag_prefactor * phi_s * chi_ls * ipow(1.0 + R, dimension)
     return 8.0 * K_ls * (R / (R + 1.0)) * np.sqrt(2.0 / np.pi / (m * (1.0 + m)))
 
 

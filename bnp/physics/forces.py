@@ -8,18 +8,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from .mixture import ipow
+
 __all__ = ["mass_ratio_from_density", "density_ratio_from_mass", "segregation_forces", "net_force",
            "regime", "unsteady_forces"]
 
 
 def mass_ratio_from_density(density_ratio, size_ratio, dimension):
     """m_l/m_s = (rho_l/rho_s) (r_l/r_s)^d (numbers, arrays or DataArrays, whose dims are kept)."""
-    return density_ratio * size_ratio**dimension
+    return density_ratio * ipow(size_ratio, dimension)
 
 
 def density_ratio_from_mass(mass_ratio, size_ratio, dimension):
     """rho_l/rho_s = (m_l/m_s) (r_l/r_s)^(-d) (numbers, arrays or DataArrays, whose dims are kept)."""
-    return mass_ratio / size_ratio**dimension
+    return mass_ratio / ipow(size_ratio, dimension)
 
 
 def net_force(Z_ratio, T_ratio, mass_ratio):
@@ -39,7 +41,7 @@ def segregation_forces(Z_ratio, T_ratio, size_ratio, mass_ratio, dimension):
       - ``F_net`` computed directly as (Z_l/Z_s)(T_l/T_s) - m_l/m_s (no cancellation near a threshold);
         F_b + F_ge equals it to round-off.
     """
-    volume_ratio = np.asarray(size_ratio, dtype=float) ** dimension
+    volume_ratio = ipow(np.asarray(size_ratio, dtype=float), dimension)
     F_A = volume_ratio - mass_ratio
     F_T = Z_ratio * (T_ratio - 1.0)
     F_st = 1.0 - volume_ratio

@@ -15,7 +15,21 @@ __all__ = [
     "enskog_K",
     "enskog_K_all",
     "compressibility_factors",
+    "ipow",
 ]
+
+
+def ipow(x, n):
+    """x**n for the integer n, by repeated multiplication when n is 1, 2 or 3 (the exponents d, d - 1, d + 1 of
+    the model's dimension d): NumPy's power takes about four times as long as a multiply. Works for numbers,
+    arrays and DataArrays alike."""
+    if n == 1:
+        return x
+    if n == 2:
+        return x * x
+    if n == 3:
+        return x * x * x
+    return x**n
 
 
 def species_volume_fractions(phi, phi_ratio):
@@ -46,9 +60,13 @@ def radial_distribution_contact(phi_l, phi_s, R_il, R_is, R_ij, dimension):
     Parameters are the species volume fractions and the three size ratios R_il = r_i/r_l, R_is = r_i/r_s,
     R_ij = r_i/r_j of the pair (i, j).
     """
-    phi = phi_l + phi_s
-    one_minus = 1.0 - phi
-    x = (phi_l * R_il + phi_s * R_is) / ((1.0 + R_ij) * one_minus)
+    one_minus = 1.0 - (phi_l + phi_s)
+    return _contact_value(phi_l * R_il + phi_s * R_is, R_ij, one_minus, dimension)
+
+
+def _contact_value(xi, R_ij, one_minus, dimension):
+    """chi_ij of eqs. (chi) from xi = phi_l R_il + phi_s R_is, R_ij and 1 - phi."""
+    x = xi / ((1.0 + R_ij) * one_minus)
     if dimension == 2:
         return (1.0 + 9.0 / 8.0 * x) / one_minus
     if dimension == 3:
@@ -61,18 +79,21 @@ def contact_values(phi_l, phi_s, size_ratio, dimension):
 
     chi_sl equals chi_ls identically (the formula is symmetric in i, j); it is computed through the (l, s)
     branch only. ``radial_distribution_contact`` with the (s, l) ratios gives the same value to round-off.
+    The three share 1 - phi and xi: xi_l = phi_l + phi_s R for i = l, and xi_s = xi_l / R for i = s; each
+    equals :func:`radial_distribution_contact` of its pair to round-off (tests/test_mixture.py).
     """
     R = np.asarray(size_ratio, dtype=float)
-    inv = 1.0 / R
-    chi_ll = radial_distribution_contact(phi_l, phi_s, 1.0, R, 1.0, dimension)
-    chi_ls = radial_distribution_contact(phi_l, phi_s, 1.0, R, R, dimension)
-    chi_ss = radial_distribution_contact(phi_l, phi_s, inv, 1.0, 1.0, dimension)
+    one_minus = 1.0 - (phi_l + phi_s)
+    xi_l = phi_l + phi_s * R
+    chi_ll = _contact_value(xi_l, 1.0, one_minus, dimension)
+    chi_ls = _contact_value(xi_l, R, one_minus, dimension)
+    chi_ss = _contact_value(xi_l / R, 1.0, one_minus, dimension)
     return chi_ll, chi_ls, chi_ss
 
 
 def enskog_K(phi_j, chi_ij, R_ij, dimension):
     """K_ij = 1/2 phi_j chi_ij (1 + R_ij)^d, the collisional factor in Z_i (Section II.B, after eq. eqn_state)."""
-    return 0.5 * phi_j * chi_ij * (1.0 + R_ij) ** dimension
+    return 0.5 * phi_j * chi_ij * ipow(1.0 + R_ij, dimension)
 
 
 def enskog_K_all(phi_l, phi_s, size_ratio, chi_ll, chi_ls, chi_ss, dimension):

@@ -17,18 +17,33 @@ of h are convex for y >= 1: the root with R_T > 0 exists and is unique. Without 
 depressed cubic whose largest real root is that root, in closed form. With C1 > 0 the cubic's root lies to the
 right of the true root, where Newton's method on a convex increasing function converges monotonically.
 
-So the solver takes the closed-form cubic root and polishes it with Newton steps in s = y - 1, for which
-R_T = (m_l/m_s) s (2 + s) has no cancellation (y - 1 itself loses digits when mu R_T << 1, a heavy intruder) and h
-keeps its convexity. A step below 1e-9 s leaves, by quadratic convergence, an error near 1e-18 s: it is taken and
-the point is done. Iterations run only on points not yet done; no loop over points."""
+So the solver starts from the lesser of two upper bounds of the root, each proved by a lower bound of h:
+
+1. the cubic with C1 ((y^2 - 1)/mu)^(3/2) replaced by k (y^3 - 3/2 y), k = C1 mu^(-3/2), which is below it because
+   (1 - x)^(3/2) >= 1 - 3x/2 for 0 <= x = 1/y^2 <= 1 (its tangent at 0). Tight when y is large, and exact in the
+   tracer limit (k = 0, the closed form above);
+2. in s = y - 1, the tangent of the convex h at s = 0, whose zero -h(0)/h'(0) (where h'(0) > 0) bounds the root
+   from the right; it is tight for a heavy intruder, where the root is near y = 1 and the cubic loses digits.
+
+(The cubic without C1 is a third bound, tighter for some points with y < 1.22, but on random points of the domain
+it saves fewer Newton steps than it costs; benchmarks/run.py's "T_l/T_s solve alone" row measures the solve.)
+The cubic bound is a depressed cubic a y^3 + b y + c with a > 0, b < 0, c <= 0 and a negative value at y = 1, so
+its largest real root is > 1 and h is >= 0 there: it lies right of the true root. From there Newton steps in
+s = y - 1 converge monotonically (h is convex and increasing right of its root). In s, R_T = (m_l/m_s) s (2 + s)
+has no cancellation (y - 1 itself loses digits when mu R_T << 1, a heavy intruder) and y = 1 + s needs no square
+root. A step below 1e-9 s leaves, by quadratic convergence, an error near 1e-18 s: it is taken and the point is
+done. Iterations run only on points not yet done (gathered by index, not by mask); no loop over points. On random
+points of the whole domain (benchmarks/run.py's sample) Newton takes 2.45 steps per point on average: 1.4 in the
+tracer limit, 3.5 at finite phi_l/phi_s, 6 at most.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["gratio_coefficients", "gratio_residual", "gratio_cubic_root", "temperature_ratio"]
+from .mixture import ipow
 
-_EPS = np.finfo(float).eps
+__all__ = ["gratio_coefficients", "gratio_residual", "gratio_cubic_root", "temperature_ratio"]
 
 
 def gratio_coefficients(phi_l, phi_s, size_ratio, mass_ratio, chi_ll, chi_ls, chi_ss, e_ll, e_ls, e_ss, dimension):
@@ -45,13 +60,14 @@ def gratio_coefficients(phi_l, phi_s, size_ratio, mass_ratio, chi_ll, chi_ls, ch
     R_sl = 1.0 / np.asarray(size_ratio, dtype=float)
     m = np.asarray(mass_ratio, dtype=float)
     M_sl = 1.0 / (1.0 + m)
-    M_ls = m / (1.0 + m)
-    pair = (1.0 + R_sl) ** (d - 1) * chi_ls
-    R_sl_d = R_sl**d
-    C1 = 2.0 ** (d - 1) * (1.0 - e_ll**2) * phi_l * R_sl_d * chi_ll * m**-1.5
-    C2 = np.sqrt(2.0) * (1.0 - e_ls**2) * pair * (phi_s * M_sl**2 - phi_l * R_sl_d * M_ls**2)
-    C3 = 2.0 * np.sqrt(2.0) * (1.0 + e_ls) * pair * M_sl * (phi_s * M_sl + phi_l * R_sl_d * M_ls)
-    C4 = -(2.0 ** (d - 1)) * (1.0 - e_ss**2) * phi_s * R_sl ** (d - 1) * chi_ss
+    M_ls = m * M_sl
+    R_sl_d1 = ipow(R_sl, d - 1)
+    Phi_l = phi_l * (R_sl_d1 * R_sl)                            # phi_l R_sl^d
+    pair = np.sqrt(2.0) * ipow(1.0 + R_sl, d - 1) * chi_ls * M_sl
+    C1 = 2.0 ** (d - 1) * (1.0 - e_ll * e_ll) * Phi_l * chi_ll / (m * np.sqrt(m))
+    C2 = (1.0 - e_ls * e_ls) * pair * (phi_s * M_sl - Phi_l * M_ls * m)     # M_ls^2 / M_sl = M_ls m
+    C3 = 2.0 * (1.0 + e_ls) * pair * (phi_s * M_sl + Phi_l * M_ls)
+    C4 = -(2.0 ** (d - 1)) * (1.0 - e_ss * e_ss) * phi_s * R_sl_d1 * chi_ss
     return C1, C2, C3, C4
 
 
@@ -62,35 +78,51 @@ def gratio_residual(T_ratio, C1, C2, C3, C4, mass_ratio):
     return C1 * R**1.5 + C2 * Y**3 + C3 * Y * (R - 1.0) + C4
 
 
-def _residual_and_slope(R, C1, C2, C3, C4, mu):
-    Y = np.sqrt(1.0 + mu * R)
-    sqrtR = np.sqrt(R)
-    g = C1 * R * sqrtR + C2 * Y**3 + C3 * Y * (R - 1.0) + C4
-    dg = 1.5 * C1 * sqrtR + 1.5 * C2 * mu * Y + C3 * (Y + 0.5 * mu * (R - 1.0) / Y)
-    return g, dg
+
+
+def _cubic_largest_root(a, b, c):
+    """The largest real root of a y^3 + b y + c = 0 for a > 0, b < 0, c <= 0 (1-d arrays).
+
+    Cardano's formula in the cancellation-free form y = u - p/(3u), u = cbrt(|q|/2 + sqrt(D)), p = b/a, q = c/a,
+    where D = (q/2)^2 + (p/3)^3 > 0; the trigonometric form 2 sqrt(-p/3) cos(theta/3) elsewhere (computed only at
+    those points).
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p3 = b / (3.0 * a)
+        q = c / a
+        D = 0.25 * q * q + p3 * p3 * p3
+        u = np.cbrt(0.5 * np.abs(q) + np.sqrt(np.maximum(D, 0.0)))
+        y = u - p3 / u
+        trig = np.flatnonzero(~(D > 0.0))
+        if trig.size:
+            p3, q = p3.take(trig), q.take(trig)
+            s = np.sqrt(np.maximum(-p3, 0.0))
+            y[trig] = 2.0 * s * np.cos(np.arccos(np.clip(-0.5 * q / (s * s * s), -1.0, 1.0)) / 3.0)
+    return y
 
 
 def gratio_cubic_root(C2, C3, C4, mass_ratio):
     """Closed-form R_T of eq. (Gratio) without its C1 term (exact in the tracer limit phi_l -> 0).
 
-    The largest real root of the depressed cubic y^3 + p y + q = 0 (p = b/a < 0, q = c/a <= 0): by Cardano's
-    formula in the cancellation-free form y = u - p/(3u), u = cbrt(|q|/2 + sqrt(D)), when D = (q/2)^2 + (p/3)^3 > 0,
-    and by the trigonometric form 2 sqrt(-p/3) cos(theta/3) otherwise. Returns R_T = (y^2 - 1) m_l/m_s.
+    The largest real root y of a y^3 + b y + c (a = C2 + C3 m_l/m_s, b = -C3 (1 + m_l/m_s), c = C4), by
+    :func:`_cubic_largest_root`. Returns R_T = (y^2 - 1) m_l/m_s, of the broadcast shape.
     """
-    m = np.asarray(mass_ratio, dtype=float)
-    a = C2 + C3 * m
-    p = -C3 * (1.0 + m) / a
-    q = C4 / a
-    p3 = p / 3.0
-    D = 0.25 * q * q + p3 * p3 * p3
+    C2, C3, C4, m = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (C2, C3, C4, mass_ratio)))
+    shape = m.shape
+    C2, C3, C4, m = (np.ascontiguousarray(x).reshape(-1) for x in (C2, C3, C4, m))
+    y = _cubic_largest_root(C2 + C3 * m, -C3 * (1.0 + m), C4)
+    return ((y * y - 1.0) * m).reshape(shape)
+
+
+def _start(C1, C2, C3, C4, m):
+    """s = y - 1 at the lesser of the two upper bounds of the module docstring (1-d arrays)."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        u = np.cbrt(0.5 * np.abs(q) + np.sqrt(np.maximum(D, 0.0)))
-        y_one = u - p3 / u
-        s = np.sqrt(np.maximum(-p3, 0.0))
-        cos_arg = np.clip(-0.5 * q / (s * s * s), -1.0, 1.0)
-        y_three = 2.0 * s * np.cos(np.arccos(cos_arg) / 3.0)
-    y = np.where(D > 0.0, y_one, y_three)
-    return (y * y - 1.0) * m
+        k = C1 * m * np.sqrt(m)                                  # C1 mu^(-3/2)
+        s = _cubic_largest_root(C2 + C3 * m + k, -C3 * (1.0 + m) - 1.5 * k, C4) - 1.0
+        slope0 = 3.0 * C2 + C3 * (2.0 * m - 1.0)                 # h'(s = 0); the C1 term's slope is 0 there
+        # the tangent's zero -h(0)/h'(0), h(0) = C2 - C3 + C4 < 0, written as 1/max(h'(0)/-h(0), 0) so that it is
+        # +inf (no bound) where h'(0) <= 0, without a masked select
+        return np.minimum(s, 1.0 / np.maximum(slope0 / -(C2 - C3 + C4), 0.0))
 
 
 def temperature_ratio(C1, C2, C3, C4, mass_ratio, *, max_iter=60):
@@ -101,35 +133,41 @@ def temperature_ratio(C1, C2, C3, C4, mass_ratio, *, max_iter=60):
     """
     C1, C2, C3, C4, m = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (C1, C2, C3, C4, mass_ratio)))
     shape = C1.shape
-    C1, C2, C3, C4, m = (x.ravel() for x in (C1, C2, C3, C4, m))
-    C1_all, C2_all, C4_all = C1, C2, C4
-    s = np.sqrt(1.0 + gratio_cubic_root(C2, C3, C4, m) / m) - 1.0
+    C1, C2, C3, C4, m = (np.ascontiguousarray(x).reshape(-1) for x in (C1, C2, C3, C4, m))
+    # all collisions elastic (C1 = C2 = C4 = 0): eq. (Gratio) is C3 y (R_T - 1) = 0, whose root is exactly 1
+    elastic = (C1 == 0.0) & (C2 == 0.0) & (C4 == 0.0)
+    s = _start(C1, C2, C3, C4, m)
     out = np.full(s.shape, np.nan)
     idx = None                                          # None: every point still active, no gather needed
     for _ in range(max_iter):
-        R = m * s * (2.0 + s)
-        g, dg = _residual_and_slope(R, C1, C2, C3, C4, 1.0 / m)
         with np.errstate(invalid="ignore", divide="ignore"):
-            step = g / (dg * m * (2.0 + 2.0 * s))
+            R = m * s * (2.0 + s)
+            y = 1.0 + s
+            yy = y * y
+            C1_sqrt_R = C1 * np.sqrt(R)
+            R_1 = R - 1.0
+            h = (C1_sqrt_R * R + C4) + y * (C2 * yy + C3 * R_1)                          # eq. (Gratio)
+            slope = 3.0 * y * (C1_sqrt_R * m + C2 * y) + C3 * (2.0 * m * yy + R_1)        # dh/ds
+            step = h / slope
         new = s - step
         bad = ~(new > 0.0)                              # not reached on the convex branch; halve towards 0
         if bad.any():
             new = np.where(bad & np.isfinite(s), 0.5 * s, new)
-        done = (np.abs(step) <= 1e-9 * new) | ~np.isfinite(new)
-        R_new = m * new * (2.0 + new)
-        if idx is None:
-            out[done] = R_new[done]
-            idx = np.flatnonzero(~done)
-        else:
-            out[idx[done]] = R_new[done]
-            idx = idx[~done]
-        if idx.size == 0:
+        done = ~(np.abs(step) > 1e-9 * new)             # converged, or not finite (NaN and inf compare False)
+        if not done.any():
+            s = new
+            continue
+        finished = np.flatnonzero(done)
+        R_new = m.take(finished) * new.take(finished) * (2.0 + new.take(finished))
+        if finished.size == done.size:
+            out[finished if idx is None else idx] = R_new
+            idx = finished[:0]
             break
-        keep = ~done
-        s, C1, C2, C3, C4, m = new[keep], C1[keep], C2[keep], C3[keep], C4[keep], m[keep]
+        out[finished if idx is None else idx.take(finished)] = R_new
+        keep = np.flatnonzero(~done)
+        idx = keep if idx is None else idx.take(keep)
+        s, C1, C2, C3, C4, m = (x.take(keep) for x in (new, C1, C2, C3, C4, m))
     else:  # not reached in practice: keep the last iterate rather than a silent NaN
-        out[idx] = m * s * (2.0 + s)
-    # all collisions elastic (C1 = C2 = C4 = 0): eq. (Gratio) is C3 y (R_T - 1) = 0, whose root is exactly 1
-    elastic = (C1_all == 0.0) & (C2_all == 0.0) & (C4_all == 0.0)
+        out[slice(None) if idx is None else idx] = m * s * (2.0 + s)
     out[elastic] = 1.0
     return out.reshape(shape)
