@@ -9,7 +9,8 @@ Prints a table per section and writes a JSON record (default benchmarks/results/
   xyzpy's Runner.run_combos on that same per-point function over a 10^4-point grid; the ratios; what bounds the
   kernel (memory traffic, measured with a counted number of array passes and a measured triad bandwidth).
 - end to end: `bnp run` of studies of the given sizes: wall time, peak resident memory, CPU use, bytes stored,
-  and the ratio to the I/O floor (xarray.Dataset.to_netcdf of the same variables, shape and encoding from memory;
+  and the ratio to the I/O floor (xarray.Dataset.to_netcdf of the same variables, shape, chunks and filters from
+  memory; netCDF4 compresses in one thread with zlib, bnp in every worker with ISA-L where installed;
   skipped where the dataset would not fit comfortably in memory).
 - thresholds: the closed form against the generic extraction from a cube, points per second.
 Absolute times drift on a shared machine; the ratios are the result.
@@ -228,9 +229,12 @@ def bench_e2e(sizes, floor_limit):
                            "chunksizes": ds[v].encoding["chunksizes"]} for v in ds.data_vars}
                 ds = ds.drop_encoding()
                 floor, _ = timed(lambda: ds.to_netcdf(Path(tmp) / "floor.nc", engine="netcdf4", encoding=enc))
+                floor_bytes = (Path(tmp) / "floor.nc").stat().st_size
                 entry["io_floor_s"] = floor
+                entry["io_floor_bytes"] = floor_bytes
                 entry["ratio_to_floor"] = wall / floor
-                note += f"; I/O floor {floor:.1f} s, ratio x{wall / floor:.2f}"
+                note += (f"; I/O floor {floor:.1f} s ({floor_bytes / 2**20:.0f} MiB, zlib in one thread), "
+                         f"ratio x{wall / floor:.2f}")
                 del ds
             rows.append((f"bnp run, {points:.2e} points", points / wall, note))
             record[f"e2e_{points}"] = entry

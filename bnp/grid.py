@@ -134,4 +134,5 @@ def evaluate_block(spec: Spec, names: tuple[str, ...], slices: tuple[slice, ...]
             args[axis.name] = values.reshape(shape)
     ds = evaluate(**args, **_model_options(spec))
     block = tuple(s.stop - s.start for s in slices)
-    return [np.ascontiguousarray(np.broadcast_to(ds[n].values, block)) for n in names]
+    # (ascontiguousarray makes a 0-d block 1-d: the reshape keeps a study without array axes 0-d)
+    return [np.ascontiguousarray(np.broadcast_to(ds[n].values, block)).reshape(block) for n in names]

@@ -1,10 +1,15 @@
 """The cube store: one netCDF4 file per study, written atomically, found again by name and content hash.
 
 Writing. A cube is computed block by block (one task per block: the local thread pool, or a dask.distributed
-cluster) and every block is written by this process alone, through netCDF4, into the hidden ``.NAME.nc.partial``
-in the store; only a complete, flushed file is renamed to its final name (``os.replace``, atomic on POSIX).
-Workers never open the file, which sidesteps the HDF5/netCDF4 locking problems of writing from several processes
-(xarray's own multi-process netCDF writes need a shared file system and a distributed lock).
+cluster). The task also encodes its block as HDF5 stores it (padded to the chunk shape, byte-shuffled, deflated:
+:func:`encode_block`), so compression, which costs more than the computing, runs on every core instead of in the
+one writing thread. The file is laid out by netCDF4 (dimensions, coordinates, variables, attributes) and the
+encoded chunks are put into it as they are (h5py's ``write_direct_chunk``) by this process alone, into the hidden
+``.NAME.nc.partial`` in the store; only a complete, flushed file is renamed to its final name (``os.replace``,
+atomic on POSIX). The result is an ordinary netCDF4 file with the shuffle and deflate filters netCDF4 itself
+writes (:func:`_direct_targets` checks the filter pipeline before writing). Workers never open the file, which
+sidesteps the HDF5/netCDF4 locking problems of writing from several processes (xarray's own multi-process netCDF
+writes need a shared file system and a distributed lock).
 
 Interruptions. The partial file is flushed every ``SYNC_SECONDS``; after Ctrl-C, SIGTERM, SIGKILL or a power cut
 the next run of the same spec reopens it and computes only the blocks that are missing (a block is done when its
@@ -14,11 +19,13 @@ bit-identical to an uninterrupted run. A partial file HDF5 cannot read is starte
 Concurrency. ``cube_lock`` holds an exclusive ``flock`` on ``.NAME.nc.lock`` while a cube is computed: a second
 run of the same spec waits, then finds the finished cube; different specs have different locks.
 
-Encoding. float64 throughout (no precision loss), zlib level 1 with byte shuffle, HDF5 chunks equal to the dask
-blocks: about ``chunk_points`` = 131072 points (1 MiB per variable), shaped as evenly over the axes as the grid
-allows. A user's typical read, a slice that fixes one or two coordinates (a curve or a plane) or a whole cube for
-threshold extraction, then touches a number of chunks that grows with the slice, not with the whole cube, and no
-axis is favoured. ``[output] chunks`` in a spec overrides the length along chosen axes.
+Encoding. float64 throughout (no precision loss), deflate with byte shuffle (netCDF4's zlib level 1; the chunks
+are compressed by ISA-L at its level 3 where the ``isal`` package is installed, about four times as fast at about
+the same ratio, else by zlib at level 1; the cube's ``chunk_deflate`` attribute says which), HDF5 chunks equal to
+the dask blocks: about ``chunk_points`` = 131072 points (1 MiB per variable), shaped as evenly over the axes as the
+grid allows. A user's typical read, a slice that fixes one or two coordinates (a curve or a plane) or a whole cube
+for threshold extraction, then touches a number of chunks that grows with the slice, not with the whole cube, and
+no axis is favoured. ``[output] chunks`` in a spec overrides the length along chosen axes.
 """
 
 from __future__ import annotations
@@ -32,8 +39,10 @@ import signal
 import sys
 import threading
 import time
+import zlib
 from pathlib import Path
 
+import h5py
 import netCDF4
 import numpy as np
 import xarray as xr
@@ -43,6 +52,18 @@ SUFFIX = ".nc"
 PARTIAL = ".partial"
 #: how often a write in progress is flushed, i.e. how much computing a kill can lose at most ($BNP_SYNC_SECONDS)
 SYNC_SECONDS = float(os.environ.get("BNP_SYNC_SECONDS", "1.0"))
+#: zlib level netCDF4 records in the deflate filter of every data variable (1: the fastest)
+COMPLEVEL = 1
+try:
+    # ISA-L's deflate writes the same zlib format (any zlib inflates it: HDF5, netCDF-C, h5py, xarray) about four
+    # times as fast as zlib's level 1 at about its ratio, at its level 3 (benchmarks/run.py, "end to end")
+    from isal import isal_zlib as _deflate
+
+    _DEFLATE_LEVEL = 3
+except ImportError:  # a platform without isal's wheels: the standard library's zlib at the recorded level
+    _deflate, _DEFLATE_LEVEL = zlib, COMPLEVEL
+#: what compressed the chunks, recorded in every cube (attribute ``chunk_deflate``)
+DEFLATE = f"{_deflate.__name__.split('.')[-1]} level {_DEFLATE_LEVEL}"
 
 
 def store_dir(store=None) -> Path:
@@ -68,14 +89,6 @@ def _fsync(path: Path, directory=False):
         os.close(fd)
 
 
-def _small_cache(nc, names, chunks):
-    """Each chunk is written once, whole: a per-variable HDF5 cache of two chunks is enough (netCDF's default,
-    64 MiB per variable, would hold 1.2 GB of written chunks for 19 variables)."""
-    size = max(1, int(np.prod(chunks))) * 8 * 2
-    for n in names:
-        nc[n].set_var_chunk_cache(size=size, nelems=7, preemption=1.0)
-
-
 def _create(nc: netCDF4.Dataset, ds: xr.Dataset, chunks: tuple[int, ...], attrs: dict):
     dims = [d for d in ds.dims]
     for d in dims:
@@ -89,12 +102,55 @@ def _create(nc: netCDF4.Dataset, ds: xr.Dataset, chunks: tuple[int, ...], attrs:
             v.assignValue(float(c.values))
     aux = " ".join(n for n in ds.coords if n not in ds.dims)
     for name, var in ds.data_vars.items():
-        v = nc.createVariable(name, "f8", var.dims, zlib=True, complevel=1, shuffle=True,
+        v = nc.createVariable(name, "<f8", var.dims, zlib=True, complevel=COMPLEVEL, shuffle=True,
                               chunksizes=chunks if var.dims else None, fill_value=np.nan)
         v.setncatts({k: _nc_attr(x) for k, x in var.attrs.items()})
         if aux:
             v.setncattr("coordinates", aux)
     nc.setncatts({k: _nc_attr(x) for k, x in attrs.items()})
+    nc.setncattr("chunk_deflate", DEFLATE)
+
+
+def encode_block(arrays, chunks):
+    """One block's variables as the bytes of their HDF5 chunks: each padded to the chunk shape ``chunks`` with the
+    fill value (NaN), byte-shuffled and deflated into a zlib stream (:data:`DEFLATE`), the format HDF5's shuffle
+    and deflate filters read. Runs where the block is computed (a worker thread or a cluster worker); the
+    compressors release the GIL, so threads compress in parallel. A 0-d cube (no chunks) keeps its values."""
+    if not chunks:
+        return [float(a) for a in arrays]
+    out = []
+    for a in arrays:
+        a = np.asarray(a, dtype="<f8")
+        if a.shape != tuple(chunks):
+            padded = np.full(chunks, np.nan, dtype="<f8")
+            padded[tuple(slice(0, n) for n in a.shape)] = a
+            a = padded
+        shuffled = np.ascontiguousarray(a).view(np.uint8).reshape(-1, 8).T.tobytes()
+        out.append(_deflate.compress(shuffled, _DEFLATE_LEVEL))
+    return out
+
+
+def _compute_encoded(block_fn, chunks, slices):
+    return encode_block(block_fn(slices), chunks)
+
+
+def _direct_targets(h5, names, chunks):
+    """The h5py datasets of the data variables, checked to be what :func:`encode_block` encodes for: little-endian
+    float64, chunks ``chunks``, filters exactly shuffle then deflate. Anything else is a bug, said in one line."""
+    targets = []
+    for name in names:
+        d = h5[name]
+        if not chunks:
+            targets.append(d)
+            continue
+        plist = d.id.get_create_plist()
+        filters = [plist.get_filter(i)[0] for i in range(plist.get_nfilters())]
+        if d.dtype != np.dtype("<f8") or d.chunks != tuple(chunks) or \
+                filters != [h5py.h5z.FILTER_SHUFFLE, h5py.h5z.FILTER_DEFLATE]:
+            raise RuntimeError(f"{name}: netCDF4 laid the variable out as dtype {d.dtype}, chunks {d.chunks}, "
+                               f"filters {filters}; bnp encodes chunks for <f8, {tuple(chunks)}, [shuffle, deflate]")
+        targets.append(d)
+    return targets
 
 
 def _submitter(scheduler):
@@ -236,7 +292,8 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
         nc.setncattr("history", f"{nc.getncattr('history')}; {now_utc()} resumed with {len(done)} of "
                                 f"{len(blocks)} blocks done")
     todo = [sl for i, sl in enumerate(blocks) if i not in done]    # (slices are unhashable before 3.12)
-    _small_cache(nc, names, chunks)
+    nc.close()                         # netCDF4 laid the file out; the chunks go in through h5py
+    h5 = None
     submit, workers, close = _submitter(scheduler)
     stop = _StopOnSignal()
     bar = None
@@ -248,37 +305,38 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
     written = len(blocks) - len(todo)
     try:
         with stop:
-            targets = [nc[n] for n in names]
+            h5 = h5py.File(partial, "r+")
+            targets = _direct_targets(h5, names, chunks)
             inflight = collections.deque()
             last_sync = time.monotonic()
             for sl in todo:
                 stop.check()
-                inflight.append((sl, submit(block_fn, sl)))
+                inflight.append((sl, submit(_compute_encoded, block_fn, chunks, sl)))
                 while len(inflight) >= 2 * workers or (inflight and inflight[0][1].done()):
                     _write(inflight.popleft(), targets, bar)
                     written += 1
                     if time.monotonic() - last_sync > SYNC_SECONDS:
-                        nc.sync()
+                        h5.flush()
                         last_sync = time.monotonic()
                     stop.check()
             while inflight:
                 stop.check()
                 _write(inflight.popleft(), targets, bar)
                 written += 1
-            nc.close()
+            h5.close()
             stop.check()              # a signal during the final flush still stops before the rename
         _fsync(partial)
         os.replace(partial, path)
         _fsync(path.parent, directory=True)
     except KeyboardInterrupt:
-        if nc.isopen():
-            nc.sync()
-            nc.close()
+        if h5 is not None and h5.id.valid:
+            h5.flush()
+            h5.close()
         raise KeyboardInterrupt(f"{written} of {len(blocks)} blocks are kept in {partial.name}; run the same "
                                 f"command again to resume") from None
     except BaseException:
-        if nc.isopen():
-            nc.close()
+        if h5 is not None and h5.id.valid:
+            h5.close()
         partial.unlink(missing_ok=True)
         raise
     finally:
@@ -289,12 +347,14 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
 
 
 def _write(item, targets, bar):
+    """Put one block's encoded chunks into the file, in the variables' order (resume relies on the order)."""
     sl, future = item
-    for target, block in zip(targets, future.result()):
+    offset = tuple(s.start for s in sl)
+    for target, chunk in zip(targets, future.result()):
         if sl:
-            target[sl] = block
+            target.id.write_direct_chunk(offset, chunk)
         else:
-            target.assignValue(float(block))
+            target[()] = chunk
     if bar is not None:
         bar.update(1)
 

@@ -57,6 +57,14 @@ bed_height = 20.0
 [output]
 variables = ["F_net", "rise_time", "regime"]
 """,
+    "point": """
+name = "point"
+[axes]
+e = 0.9
+phi = 0.5
+size_ratio = 2.5
+density_ratio = 1.0
+""",
 }
 
 
@@ -80,6 +88,38 @@ def test_cube_equals_evaluate_at_the_same_points(tmp_path, key):
         assert cube[name].attrs["units"] and cube[name].attrs["long_name"]
     for name in cube.coords:
         assert cube[name].attrs["units"] and cube[name].attrs["long_name"], name
+
+
+def test_chunks_encoded_by_the_workers_are_an_ordinary_netcdf4_file(tmp_path, monkeypatch):
+    """The chunks go in pre-compressed (h5py write_direct_chunk), edge chunks padded. netCDF4 reads the file with
+    its shuffle and deflate filters, the cube says what compressed it, and the values do not depend on the
+    compressor: ISA-L (the default where installed) and the standard library's zlib give identical cubes."""
+    import zlib
+
+    import netCDF4
+
+    from bnp import store
+
+    spec = parse_spec(SPECS["phase"])           # 3 x 3 x 15 x 20 in chunks of about 100 points: edge chunks
+    default = bnp.run_study(spec, store=tmp_path / "default")
+    monkeypatch.setattr(store, "_deflate", zlib)
+    monkeypatch.setattr(store, "_DEFLATE_LEVEL", 1)
+    monkeypatch.setattr(store, "DEFLATE", "zlib level 1")
+    plain = bnp.run_study(spec, store=tmp_path / "zlib")
+    for path, said in ((default, store.DEFLATE if store._deflate is not zlib else None), (plain, "zlib level 1")):
+        with netCDF4.Dataset(path) as nc:
+            var = nc["F_net"]
+            assert var.filters()["zlib"] and var.filters()["shuffle"] and var.filters()["complevel"] == 1
+            assert any(n % c for n, c in zip(var.shape, var.chunking())), "the spec should have edge chunks"
+            assert nc.getncattr("chunk_deflate") in ("isal_zlib level 3", "zlib level 1")
+            if path == plain:
+                assert nc.getncattr("chunk_deflate") == said
+            values = var[...].filled(np.nan)
+        np.testing.assert_array_equal(bnp.open_cube(path).F_net.values, values)
+    a, b = bnp.open_cube(default), bnp.open_cube(plain)
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert int(a.F_net.isnull().sum()) == 0
 
 
 def test_derived_ratio_is_a_coordinate_and_provenance_is_complete(tmp_path):
@@ -210,26 +250,43 @@ def test_a_killed_write_leaves_nothing_under_the_final_name(tmp_path, sig):
 RESUME = SLOW.replace('name = "slow"', 'name = "resume"').replace("chunk_points = 20000", "chunk_points = 8000")
 
 
+def wait_for_size(path, size, proc, timeout=120):
+    """Wait until ``path`` holds ``size`` bytes (the partial file grows as blocks are written); False if the run
+    ended first."""
+    t0 = time.time()
+    while time.time() - t0 < timeout and proc.poll() is None:
+        if path.exists() and path.stat().st_size >= size:
+            return True
+        time.sleep(0.01)
+    return False
+
+
 def test_resume_after_repeated_sigkill_is_bit_identical_to_an_uninterrupted_run(tmp_path):
     """SIGKILL a real `bnp run` at random moments, three times; each rerun computes only the missing blocks
-    (it says how many were done), and the final cube equals an uninterrupted run in every data variable."""
+    (it says how many were done), and the final cube equals an uninterrupted run in every data variable.
+
+    The moments are random fractions of the progress (the partial file's size against the finished cube's), not
+    of the clock, so the kills land mid-write however fast the machine is."""
     spec_file = tmp_path / "resume.toml"
     spec_file.write_text(RESUME)
-    ref = bnp.open_cube(bnp.run_study(parse_spec(RESUME), store=tmp_path / "reference"))
+    ref_path = bnp.run_study(parse_spec(RESUME), store=tmp_path / "reference")
+    ref = bnp.open_cube(ref_path)
     store = tmp_path / "store"
-    resumed, messages = [], []
+    partial = store / f".{ref_path.name}.partial"
+    resumed, messages, kills = [], [], 0
     env = {**os.environ, "BNP_SYNC_SECONDS": "0.2"}
-    for _ in range(3):
+    for fraction in sorted(random.uniform(0.1, 0.9) for _ in range(3)):
         proc = subprocess.Popen([sys.executable, "-m", "bnp", "run", str(spec_file), "--store", str(store)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
-        if not wait_for_partial(store, proc):        # it finished first: nothing left to interrupt
+        if not wait_for_size(partial, fraction * ref_path.stat().st_size, proc):   # it finished first
             proc.communicate()
             break
-        time.sleep(random.uniform(1.5, 3.0))
         proc.kill()
+        kills += 1
         _, err = proc.communicate(timeout=60)
         messages += err.decode().splitlines()
         resumed += [line for line in err.decode().splitlines() if "resuming" in line]
+    assert kills >= 1, messages
     assert cube_files(store) == []
     final = subprocess.run([sys.executable, "-m", "bnp", "run", str(spec_file), "--store", str(store)],
                            capture_output=True, text=True, timeout=600, env=env)
@@ -252,10 +309,22 @@ def test_two_runs_of_one_spec_at_once_compute_it_once_and_other_specs_do_not_int
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     a = cmd(spec_file)
     assert wait_for_partial(store, a)
-    b, c = cmd(spec_file), cmd(other)
+    # hold the first run still (SIGSTOP) until the second has found the cube locked, so that the two overlap
+    # however fast the machine computes; the other spec runs meanwhile
+    a.send_signal(signal.SIGSTOP)
+    try:
+        b, c = cmd(spec_file), cmd(other)
+        seen = []
+        for line in b.stderr:
+            seen.append(line)
+            if "waiting for it" in line:
+                break
+    finally:
+        a.send_signal(signal.SIGCONT)
     results = [p.communicate(timeout=300) for p in (a, b, c)]
     assert [p.returncode for p in (a, b, c)] == [0, 0, 0], results
     (out_a, err_a), (out_b, err_b), (out_c, _) = results
+    err_b = "".join(seen) + err_b
     assert out_a.strip() == out_b.strip()
     assert "computing" in err_a and "waiting for it" in err_b and "not recomputed" in err_b
     assert "computing slow:" not in err_b
