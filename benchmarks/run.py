@@ -7,7 +7,8 @@ Prints a table per section and writes a JSON record (default benchmarks/results/
 - kernel: points per second of bnp.evaluate (all cube variables) on random points of the valid domain, one core
   and all cores; the T_l/T_s solve of eq. (Gratio) alone against brentq point by point; the per-point baseline (a Python loop calling scipy's brentq on eq. Gratio, then the forces) and
   xyzpy's Runner.run_combos on that same per-point function over a 10^4-point grid; the ratios; what bounds the
-  kernel (memory traffic, measured with a counted number of array passes and a measured triad bandwidth).
+  kernel (the in-cache cost of one NumPy pass against the kernel's cost per point; whole arrays against pieces and a
+  measured triad bandwidth for memory traffic).
 - end to end: `bnp run` of studies of the given sizes: wall time, peak resident memory, CPU use, bytes stored,
   and the ratio to the I/O floor (xarray.Dataset.to_netcdf of the same variables, shape, chunks and filters from
   memory; netCDF4 compresses in one thread with zlib, bnp in every worker with ISA-L where installed;
@@ -103,13 +104,22 @@ def triad_bandwidth(n=20_000_000):
     return 3 * 8 * n / t
 
 
+def in_cache_pass_seconds(piece, repeat=200):
+    """Seconds per element of one NumPy operation on piece-sized arrays in cache (a multiply into a new array, as
+    the kernel's expressions do)."""
+    a, b = np.random.rand(piece) + 0.5, np.random.rand(piece) + 0.5
+    t, _ = timed(lambda: [a * b for _ in range(repeat)], repeat=5)
+    return t / repeat / piece
+
+
 def bench_kernel(n_points, loop_points, grid_side):
     rows, record = [], {}
     workers = os.cpu_count() or 1
     for n in n_points:
         args = sample(n)
-        t1, _ = timed(lambda: bnp.evaluate(**args), repeat=2)
-        tn, _ = timed(lambda: evaluate_all_cores(args, workers), repeat=2)
+        repeat = 5 if n <= 10**6 else 2                    # best of several: the machine is shared
+        t1, _ = timed(lambda: bnp.evaluate(**args), repeat=repeat)
+        tn, _ = timed(lambda: evaluate_all_cores(args, workers), repeat=repeat)
         rows.append((f"bnp.evaluate, {n:.0e} points, one core", n / t1, ""))
         rows.append((f"bnp.evaluate, {n:.0e} points, {workers} cores", n / tn, f"x{t1 / tn:.2f} over one core"))
         record[f"kernel_{n}"] = {"one_core": n / t1, "all_cores": n / tn, "cores": workers}
@@ -169,12 +179,19 @@ def bench_kernel(n_points, loop_points, grid_side):
     t_cached, _ = timed(lambda: [evaluate_arrays(**kw(slice(i, i + piece))) for i in range(0, n, piece)], repeat=2)
     whole, cached = n / t_whole, n / t_cached
     bw = triad_bandwidth()
-    verdict = "memory traffic" if cached > 1.3 * whole else "arithmetic (transcendental functions), not memory traffic"
+    per_pass = in_cache_pass_seconds(piece)
+    passes = 1.0 / cached / per_pass
+    memory = cached > 1.3 * whole
+    verdict = (f"NumPy's one pass over the piece per operation: the kernel costs as much as {passes:.0f} in-cache "
+               f"passes ({per_pass * 1e9:.2f} ns per element each, a multiply measured alongside) per point; "
+               f"only fusing the operations (a compiled kernel) would go past it"
+               + (f"; whole arrays, at {whole / cached:.0%} of it, are bound by memory traffic (triad "
+                  f"{bw / 1e9:.1f} GB/s), hence the pieces" if memory else ""))
     rows.append((f"bare kernel, whole arrays of {n:.0e}", whole, ""))
-    rows.append((f"bare kernel, cache-sized pieces of {piece}", cached,
-                 f"whole arrays run at {whole / cached:.0%} of it: bound by {verdict}; triad {bw / 1e9:.1f} GB/s"))
+    rows.append((f"bare kernel, cache-sized pieces of {piece}", cached, f"bound by {verdict}"))
     record["bound"] = {"whole_points_per_s": whole, "cached_points_per_s": cached, "whole_over_cached": whole / cached,
-                       "triad_GBps": bw / 1e9, "verdict": verdict}
+                       "triad_GBps": bw / 1e9, "in_cache_pass_ns": per_pass * 1e9,
+                       "equivalent_passes_per_point": passes, "verdict": verdict}
     return rows, record
 
 

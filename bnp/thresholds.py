@@ -110,6 +110,35 @@ def _crossings(values: np.ndarray):
     return found[np.lexsort((found[:, 1], found[:, 0]))]
 
 
+#: values of the searched variable held in memory at once (64 MiB of float64) when a cube is searched for crossings
+BATCH_VALUES = 2**23
+#: crossings refined at once (each evaluation of the model holds all its outputs for all of them)
+REFINE_BATCH = 2**16
+
+
+def _crossings_in_batches(data: xr.DataArray, n_along: int, level: float):
+    """``_crossings`` of ``data - level`` (the searched axis last) and the crossings' directions, reading the cube
+    in batches along its first other dimension, aligned with its chunks, of about :data:`BATCH_VALUES` values, so
+    that a cube of any size is searched in bounded memory. Lines are numbered in C order over the other dims."""
+    if data.ndim == 1:
+        values = data.values.reshape(1, n_along) - level
+        found = _crossings(values)
+        return found, np.sign(values[found[:, 0], found[:, 2]] - values[found[:, 0], found[:, 1]])
+    first = data.dims[0]
+    per_row = data.size // data.sizes[first]                 # values per index of the first dimension
+    chunk = data.chunks[0][0] if data.chunks else 1
+    step = max(chunk, (BATCH_VALUES // max(per_row, 1)) // chunk * chunk)
+    lines_per_row = per_row // n_along
+    found, direction = [], []
+    for start in range(0, data.sizes[first], step):
+        values = data.isel({first: slice(start, start + step)}).values.reshape(-1, n_along) - level
+        f = _crossings(values)
+        direction.append(np.sign(values[f[:, 0], f[:, 2]] - values[f[:, 0], f[:, 1]]))
+        f[:, 0] += start * lines_per_row
+        found.append(f)
+    return np.concatenate(found), np.concatenate(direction)
+
+
 def thresholds(cube, along: str = "density_ratio", var: str = "F_net", level: float = 0.0, store=None) -> xr.Dataset:
     """Every crossing of ``cube[var]`` through ``level`` along the axis ``along``, refined with the model.
 
@@ -139,16 +168,14 @@ def thresholds(cube, along: str = "density_ratio", var: str = "F_net", level: fl
         raise ValueError(f"--along {along}: one grid value only; a crossing needs at least two")
     if x[0] > x[-1]:
         data, x = data.isel({along: slice(None, None, -1)}), x[::-1]
-    values = data.values.reshape(-1, x.size) - level
-    lines = values.shape[0]
-
-    found = _crossings(values)
+    found, direction = _crossings_in_batches(data, x.size, level)
+    lines = int(np.prod([data.sizes[d] for d in others], dtype=np.int64))
     line, i, j = found.T
-    direction = np.sign(values[line, j] - values[line, i])
     root = np.where(j > i + 1, x[np.minimum(i + 1, x.size - 1)], np.nan)   # exact zeros on the grid
-    ref = j == i + 1
-    if ref.any():
-        root[ref] = _refine(cube, others, along, var, level, model, line[ref], x[i[ref]], x[j[ref]])
+    ref = np.flatnonzero(j == i + 1)
+    for k in range(0, ref.size, REFINE_BATCH):                # in batches: memory bounded however many crossings
+        r = ref[k:k + REFINE_BATCH]
+        root[r] = _refine(cube, others, along, var, level, model, line[r], x[i[r]], x[j[r]])
     counts = np.bincount(line, minlength=lines)
     width = max(1, int(counts.max()) if lines else 1)
     slot = np.arange(len(found)) - np.concatenate([[0], np.cumsum(counts)])[line]

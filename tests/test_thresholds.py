@@ -1,5 +1,7 @@
 """Thresholds R_rho1, R_rho2 and the critical size ratio: closed form, fold, and generic extraction from cubes."""
 
+import importlib
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -122,6 +124,22 @@ def test_extraction_from_a_cube_agrees_with_the_closed_form_to_1e_9(cubes):
         assert np.all(np.isfinite(a[findable]))
         assert np.all(np.isnan(a[np.isnan(b)]))
     assert compared > 40
+
+
+@pytest.mark.parametrize("along", ["density_ratio", "size_ratio", "e"])
+def test_searching_a_cube_in_batches_gives_what_one_batch_gives(cubes, monkeypatch, along):
+    """A big cube is read in batches along its first other dimension and its crossings are refined in batches; the
+    smallest batches and one batch find the same crossings, in the same order, with the same refined values."""
+    thr = importlib.import_module("bnp.thresholds")        # (bnp.thresholds is also the function's name)
+
+    coarse, _ = cubes
+    whole = bnp.thresholds(coarse, along=along)
+    monkeypatch.setattr(thr, "BATCH_VALUES", 1)
+    monkeypatch.setattr(thr, "REFINE_BATCH", 7)
+    batched = bnp.thresholds(coarse.chunk({d: 1 for d in coarse.dims}), along=along)
+    assert int(whole.n_crossings.sum()) > 10
+    for name in whole.data_vars:
+        np.testing.assert_array_equal(batched[name].values, whole[name].values, err_msg=name)
 
 
 def test_coarse_and_fine_grids_give_the_same_refined_thresholds(cubes):
