@@ -108,7 +108,12 @@ def in_cache_pass_seconds(piece, repeat=200):
     """Seconds per element of one NumPy operation on piece-sized arrays in cache (a multiply into a new array, as
     the kernel's expressions do)."""
     a, b = np.random.rand(piece) + 0.5, np.random.rand(piece) + 0.5
-    t, _ = timed(lambda: [a * b for _ in range(repeat)], repeat=5)
+
+    def passes():
+        for _ in range(repeat):
+            a * b                          # (each result freed at once, as the kernel's temporaries are)
+
+    t, _ = timed(passes, repeat=5)
     return t / repeat / piece
 
 
@@ -182,9 +187,9 @@ def bench_kernel(n_points, loop_points, grid_side):
     per_pass = in_cache_pass_seconds(piece)
     passes = 1.0 / cached / per_pass
     memory = cached > 1.3 * whole
-    verdict = (f"NumPy's one pass over the piece per operation: the kernel costs as much as {passes:.0f} in-cache "
-               f"passes ({per_pass * 1e9:.2f} ns per element each, a multiply measured alongside) per point; "
-               f"only fusing the operations (a compiled kernel) would go past it"
+    verdict = (f"arithmetic in NumPy's one pass over the piece per operation, not memory traffic: the kernel costs "
+               f"as much as {passes:.0f} in-cache passes ({per_pass * 1e9:.2f} ns per element each, a multiply "
+               f"measured alongside) per point, the T_l/T_s solve (divisions and roots) about half of it"
                + (f"; whole arrays, at {whole / cached:.0%} of it, are bound by memory traffic (triad "
                   f"{bw / 1e9:.1f} GB/s), hence the pieces" if memory else ""))
     rows.append((f"bare kernel, whole arrays of {n:.0e}", whole, ""))

@@ -51,6 +51,12 @@ def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_rat
         rise_time=dynamics.rise_time(a, b, Gamma, amplitude_ratio), regime=forces.regime(out["F_net"]),
         mass_ratio=mass_ratio, density_ratio=density_ratio,
     )
-    # every output has the shape of all inputs broadcast, also where it does not depend on some of them
-    shape = np.broadcast_shapes(*(np.shape(v) for v in (*inputs, *out.values()) if v is not None))
-    return {name: np.broadcast_to(np.asarray(out[name], dtype=float), shape) for name in OUTPUTS}
+    # every output has the shape of all inputs broadcast, also where it does not depend on some of them; an output
+    # of that shape is returned as it is, unless it is an input (then a read-only view, as broadcasts are)
+    shape = np.broadcast_shapes(*(np.shape(v) for v in inputs if v is not None))
+    given = {id(v) for v in inputs}
+    result = {}
+    for name in OUTPUTS:
+        value = np.asarray(out[name], dtype=float)
+        result[name] = value if value.shape == shape and id(value) not in given else np.broadcast_to(value, shape)
+    return result
