@@ -33,7 +33,7 @@ def as_spec(spec) -> Spec:
 
 def versions() -> dict[str, str]:
     out = {}
-    for pkg in ("numpy", "scipy", "xarray", "dask", "distributed", "netCDF4"):
+    for pkg in ("numpy", "scipy", "xarray", "dask", "distributed", "netCDF4", "h5py", "isal"):
         try:
             out[pkg] = importlib.metadata.version(pkg)
         except importlib.metadata.PackageNotFoundError:
