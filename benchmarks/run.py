@@ -226,23 +226,27 @@ def bench_e2e(sizes, floor_limit):
             spec.write_text(SPEC.format(n=int(n), a=shape[0], b=shape[1], c=shape[2], d=shape[3]))
             # the child reports its own peak (VmHWM, reset at exec: getrusage of children would include the
             # memory of this process at fork time) and CPU time
-            code = ("import resource, sys, bnp; p = bnp.run_study(bnp.load_spec(sys.argv[1]), store=sys.argv[2], "
-                    "progress=False); u = resource.getrusage(resource.RUSAGE_SELF); "
+            # and the wall and CPU time of the run itself, after the imports, for the cores busy while it computes
+            code = ("import resource, sys, time, bnp; cpu = lambda: sum(resource.getrusage(resource.RUSAGE_SELF)[:2]); "
+                    "t0, c0 = time.perf_counter(), cpu(); "
+                    "p = bnp.run_study(bnp.load_spec(sys.argv[1]), store=sys.argv[2], progress=False); "
+                    "t1, c1 = time.perf_counter(), cpu(); "
                     "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]; "
-                    "print(p); print(u.ru_utime + u.ru_stime); print(int(hwm) * 1024)")
+                    "print(p); print(c1); print(int(hwm) * 1024); print((c1 - c0) / (t1 - t0))")
             t0 = time.perf_counter()
             r = subprocess.run([sys.executable, "-c", code, str(spec), tmp], capture_output=True, text=True)
             wall = time.perf_counter() - t0
             if r.returncode:
                 raise RuntimeError(r.stderr)
-            path, cpu_s, peak = r.stdout.strip().splitlines()[-3:]
+            path, cpu_s, peak, busy = r.stdout.strip().splitlines()[-4:]
             cube = Path(path)
             stored = cube.stat().st_size
-            cpu = float(cpu_s) / wall
+            cpu, busy = float(cpu_s) / wall, float(busy)
             peak = int(peak)
             entry = {"points": points, "shape": shape, "wall_s": wall, "peak_rss_bytes": peak, "cpu_cores_busy": cpu,
-                     "bytes_stored": stored}
-            note = f"{wall:.1f} s, peak RSS {peak / 2**20:.0f} MiB, {cpu:.2f} cores busy, {stored / 2**20:.0f} MiB"
+                     "cpu_cores_busy_computing": busy, "bytes_stored": stored}
+            note = (f"{wall:.1f} s, peak RSS {peak / 2**20:.0f} MiB, {busy:.2f} cores busy computing ({cpu:.2f} with "
+                    f"the imports), {stored / 2**20:.0f} MiB")
             raw = points * 19 * 8
             if raw <= floor_limit:
 

@@ -122,6 +122,23 @@ def test_chunks_encoded_by_the_workers_are_an_ordinary_netcdf4_file(tmp_path, mo
     assert int(a.F_net.isnull().sum()) == 0
 
 
+def test_a_variable_laid_out_otherwise_is_refused_before_any_chunk_is_written(tmp_path):
+    """Pre-encoded chunks fit only shuffle-then-deflate float64 chunks of the block shape: anything else is one
+    clear line naming the variable, not a file of undecodable chunks."""
+    import h5py
+
+    from bnp.store import _direct_targets
+
+    with h5py.File(tmp_path / "f.h5", "w") as h5:
+        h5.create_dataset("F_net", shape=(8, 8), dtype="<f8", chunks=(4, 4), compression="gzip")   # no shuffle
+        h5.create_dataset("T_ratio", shape=(8, 8), dtype="<f8", chunks=(4, 4), shuffle=True, compression="gzip")
+        assert len(_direct_targets(h5, ["T_ratio"], (4, 4))) == 1
+        with pytest.raises(RuntimeError, match=r"^F_net: .*filters \[1\]; bnp encodes chunks for <f8, \(4, 4\)"):
+            _direct_targets(h5, ["T_ratio", "F_net"], (4, 4))
+        with pytest.raises(RuntimeError, match=r"^T_ratio: .*chunks \(4, 4\)"):
+            _direct_targets(h5, ["T_ratio"], (2, 4))
+
+
 def test_derived_ratio_is_a_coordinate_and_provenance_is_complete(tmp_path):
     spec = parse_spec(SPECS["window"])
     cube = bnp.open_cube(bnp.run_study(spec, store=tmp_path))
