@@ -81,6 +81,24 @@ def brentq_T_ratio(c, m):
                   rtol=4 * np.finfo(float).eps, maxiter=500)
 
 
+def cpu_ticks():
+    """(steal, total) jiffies of all CPUs from /proc/stat, or None off Linux: the time the hypervisor gave to
+    other guests, which makes absolute rates on a shared VM drift."""
+    try:
+        with open("/proc/stat") as fh:
+            fields = [int(v) for v in fh.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    return fields[7] if len(fields) > 7 else 0, sum(fields[:8])
+
+
+def steal_since(start):
+    now = cpu_ticks()
+    if start is None or now is None or now[1] == start[1]:
+        return float("nan")
+    return (now[0] - start[0]) / (now[1] - start[1])
+
+
 def timed(fn, repeat=1):
     best, result = math.inf, None
     for _ in range(repeat):
@@ -123,11 +141,14 @@ def bench_kernel(n_points, loop_points, grid_side):
     for n in n_points:
         args = sample(n)
         repeat = 5 if n <= 10**6 else 2                    # best of several: the machine is shared
+        start = cpu_ticks()
         t1, _ = timed(lambda: bnp.evaluate(**args), repeat=repeat)
+        steal = steal_since(start)
         tn, _ = timed(lambda: evaluate_all_cores(args, workers), repeat=repeat)
-        rows.append((f"bnp.evaluate, {n:.0e} points, one core", n / t1, ""))
+        rows.append((f"bnp.evaluate, {n:.0e} points, one core", n / t1,
+                     f"CPU time stolen by the hypervisor meanwhile: {steal:.0%}"))
         rows.append((f"bnp.evaluate, {n:.0e} points, {workers} cores", n / tn, f"x{t1 / tn:.2f} over one core"))
-        record[f"kernel_{n}"] = {"one_core": n / t1, "all_cores": n / tn, "cores": workers}
+        record[f"kernel_{n}"] = {"one_core": n / t1, "all_cores": n / tn, "cores": workers, "steal_one_core": steal}
     # the T_l/T_s solve of eq. (Gratio) alone: vectorised against brentq point by point, same points
     C, m = gratio_coefficients_of(sample(n_points[-1], seed=11))
     piece = bnp.model.PIECE                          # in the pieces bnp.evaluate uses, so that it stays in cache
