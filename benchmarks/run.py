@@ -8,7 +8,8 @@ Prints a table per section and writes a JSON record (default benchmarks/results/
   and all cores; the T_l/T_s solve of eq. (Gratio) alone against brentq point by point; the per-point baseline (a Python loop calling scipy's brentq on eq. Gratio, then the forces) and
   xyzpy's Runner.run_combos on that same per-point function over a 10^4-point grid; the ratios; what bounds the
   kernel (the in-cache cost of one NumPy pass against the kernel's cost per point; whole arrays against pieces and a
-  measured triad bandwidth for memory traffic).
+  measured triad bandwidth for memory traffic; and the same equations fused into one compiled loop per point,
+  benchmarks/fused.py with numba, as the arithmetic bound bnp.evaluate is measured against).
 - end to end: `bnp run` of studies of the given sizes: wall time, peak resident memory, CPU use, bytes stored,
   and the ratio to the I/O floor (xarray.Dataset.to_netcdf of the same variables, shape, chunks and filters from
   memory; netCDF4 compresses in one thread with zlib, bnp in every worker with ISA-L where installed;
@@ -218,6 +219,25 @@ def bench_kernel(n_points, loop_points, grid_side):
     record["bound"] = {"whole_points_per_s": whole, "cached_points_per_s": cached, "whole_over_cached": whole / cached,
                        "triad_GBps": bw / 1e9, "in_cache_pass_ns": per_pass * 1e9,
                        "equivalent_passes_per_point": passes, "verdict": verdict}
+    # the arithmetic bound: the same equations fused into one compiled loop per point (benchmarks/fused.py)
+    try:
+        import fused
+    except ImportError:
+        rows.append(("fused compiled kernel (numba)", float("nan"), "not installed: pip install -e '.[bench]'"))
+        return rows, record
+    args = sample(n_points[0], seed=5)
+    fused.evaluate(*(v[:10] for v in args.values()))                  # compile outside the timing
+    t_fused, out = timed(lambda: fused.evaluate(*args.values()), repeat=5)
+    t_bnp, ds = timed(lambda: bnp.evaluate(**args), repeat=5)
+    diff = float(np.nanmax(np.abs(out[0] - ds.T_ratio.values) / ds.T_ratio.values))
+    scale = np.abs(out[6]) + np.abs(out[7]) + np.abs(out[8]) + np.abs(out[9])
+    diff_F = float(np.nanmax(np.abs(out[12] - ds.F_net.values) / scale))
+    rows.append((f"fused compiled kernel (numba), {n_points[0]:.0e} points", n_points[0] / t_fused,
+                 f"bnp.evaluate on the same points runs at {t_fused / t_bnp:.0%} of it; max rel. diff T_l/T_s "
+                 f"{diff:.1e}, F_net {diff_F:.1e} of its terms"))
+    record["fused"] = {"points_per_s": n_points[0] / t_fused, "bnp_points_per_s": n_points[0] / t_bnp,
+                       "bnp_over_fused": t_fused / t_bnp, "max_rel_diff_T_ratio": diff, "max_diff_F_net": diff_F,
+                       "numba": fused.numba.__version__}
     return rows, record
 
 
