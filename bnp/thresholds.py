@@ -121,17 +121,19 @@ def _crossings_in_batches(data: xr.DataArray, n_along: int, level: float):
     in batches along its first other dimension, aligned with its chunks, of about :data:`BATCH_VALUES` values, so
     that a cube of any size is searched in bounded memory. Lines are numbered in C order over the other dims."""
     if data.ndim == 1:
-        values = data.values.reshape(1, n_along) - level
-        found = _crossings(values)
-        return found, np.sign(values[found[:, 0], found[:, 2]] - values[found[:, 0], found[:, 1]])
-    first = data.dims[0]
-    per_row = data.size // data.sizes[first]                 # values per index of the first dimension
-    chunk = data.chunks[0][0] if data.chunks else 1
-    step = max(chunk, (BATCH_VALUES // max(per_row, 1)) // chunk * chunk)
-    lines_per_row = per_row // n_along
+        batches = [(0, data)]
+        lines_per_row = 1
+    else:
+        first = data.dims[0]
+        per_row = data.size // data.sizes[first]             # values per index of the first dimension
+        chunk = data.chunks[0][0] if data.chunks else 1
+        step = max(chunk, (BATCH_VALUES // per_row) // chunk * chunk)
+        lines_per_row = per_row // n_along
+        batches = ((start, data.isel({first: slice(start, start + step)}))
+                   for start in range(0, data.sizes[first], step))
     found, direction = [], []
-    for start in range(0, data.sizes[first], step):
-        values = data.isel({first: slice(start, start + step)}).values.reshape(-1, n_along) - level
+    for start, batch in batches:
+        values = batch.values.reshape(-1, n_along) - level
         f = _crossings(values)
         direction.append(np.sign(values[f[:, 0], f[:, 2]] - values[f[:, 0], f[:, 1]]))
         f[:, 0] += start * lines_per_row

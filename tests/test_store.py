@@ -101,19 +101,18 @@ def test_chunks_encoded_by_the_workers_are_an_ordinary_netcdf4_file(tmp_path, mo
     from bnp import store
 
     spec = parse_spec(SPECS["phase"])           # 3 x 3 x 15 x 20 in chunks of about 100 points: edge chunks
-    default = bnp.run_study(spec, store=tmp_path / "default")
+    default, default_deflate = bnp.run_study(spec, store=tmp_path / "default"), store.DEFLATE
+    assert default_deflate in ("isal_zlib level 3", "zlib level 1")
     monkeypatch.setattr(store, "_deflate", zlib)
     monkeypatch.setattr(store, "_DEFLATE_LEVEL", 1)
     monkeypatch.setattr(store, "DEFLATE", "zlib level 1")
     plain = bnp.run_study(spec, store=tmp_path / "zlib")
-    for path, said in ((default, store.DEFLATE if store._deflate is not zlib else None), (plain, "zlib level 1")):
+    for path, said in ((default, default_deflate), (plain, "zlib level 1")):
         with netCDF4.Dataset(path) as nc:
             var = nc["F_net"]
             assert var.filters()["zlib"] and var.filters()["shuffle"] and var.filters()["complevel"] == 1
             assert any(n % c for n, c in zip(var.shape, var.chunking())), "the spec should have edge chunks"
-            assert nc.getncattr("chunk_deflate") in ("isal_zlib level 3", "zlib level 1")
-            if path == plain:
-                assert nc.getncattr("chunk_deflate") == said
+            assert nc.getncattr("chunk_deflate") == said
             values = var[...].filled(np.nan)
         np.testing.assert_array_equal(bnp.open_cube(path).F_net.values, values)
     a, b = bnp.open_cube(default), bnp.open_cube(plain)

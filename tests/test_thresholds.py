@@ -248,3 +248,20 @@ def test_thresholds_are_written_beside_the_cube_with_metadata(tmp_path, capsys):
     assert main(["ls", "--store", str(tmp_path)]) == 0 and ".thresholds" not in capsys.readouterr().out
     assert main(["thresholds", "small", "--store", str(tmp_path), "--along", "foo"]) == 2
     assert "--along foo: not an axis" in capsys.readouterr().err
+
+
+def test_a_cube_with_one_array_axis(tmp_path):
+    """The search with no other dimension (one line): the paper's window at r_l/r_s = 2.5, as the closed form gives."""
+    spec = parse_spec("""
+name = "line"
+[axes]
+e = 0.95
+phi = 0.5
+size_ratio = 2.5
+density_ratio = { start = 0.1, stop = 10, num = 50, log = true }
+""")
+    t = bnp.thresholds(bnp.open_cube(bnp.run_study(spec, store=tmp_path)))
+    ex = bnp.exact_thresholds(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=2.5)
+    assert int(t.n_crossings) == 2
+    assert float(t.R_rho1) == pytest.approx(float(ex.R_rho1), rel=1e-12)
+    assert float(t.R_rho2) == pytest.approx(float(ex.R_rho2), rel=1e-12)
