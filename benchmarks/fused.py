@@ -12,8 +12,10 @@ import math
 import numba
 import numpy as np
 
-#: the kernel's outputs in the order of bnp.physics.model.OUTPUTS
-N_OUT = 21
+from bnp.physics.model import OUTPUTS
+
+#: the kernel writes the outputs in the order of bnp.physics.model.OUTPUTS
+N_OUT = len(OUTPUTS)
 
 
 @numba.njit(inline="always")

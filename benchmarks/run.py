@@ -166,7 +166,7 @@ def bench_kernel(n_points, loop_points, grid_side):
                                "max_rel_diff": solve_diff}
     args = sample(loop_points, seed=7)
     t_loop, ref = timed(lambda: [per_point(*(args[k][i] for k in args)) for i in range(loop_points)])
-    t_vec, vec = timed(lambda: bnp.evaluate(**args), repeat=5)
+    vec = bnp.evaluate(**args)                       # (only its values: the rates are timed above)
     diff = max(float(np.nanmax(np.abs(vec["T_ratio"].values - np.array([r[0] for r in ref])) /
                              np.array([r[0] for r in ref]))), 0.0)
     baseline_a = loop_points / t_loop
@@ -195,7 +195,7 @@ def bench_kernel(n_points, loop_points, grid_side):
         rows.append(("(b) xyzpy", float("nan"), "not installed: pip install -e '.[bench]'"))
     # what bounds the kernel: the bare kernel on pieces that stay in cache (32768 points: ~0.25 MB per array)
     # against the same kernel on whole arrays (main-memory traffic); alike rates mean arithmetic bounds it.
-    from bnp.physics.model import evaluate_arrays
+    from bnp.physics.model import OUTPUTS, evaluate_arrays
 
     args = sample(n_points[-1], seed=3)
     kw = lambda sl: dict(e_ll=args["e"][sl], e_ls=args["e"][sl], e_ss=args["e"][sl], phi=args["phi"][sl],
@@ -208,17 +208,18 @@ def bench_kernel(n_points, loop_points, grid_side):
     bw = triad_bandwidth()
     per_pass = in_cache_pass_seconds(piece)
     passes = 1.0 / cached / per_pass
+    solve_share = (t_solve / n_points[-1]) * cached            # the solve's time per point over the kernel's
     memory = cached > 1.3 * whole
     verdict = (f"arithmetic in NumPy's one pass over the piece per operation, not memory traffic: the kernel costs "
                f"as much as {passes:.0f} in-cache passes ({per_pass * 1e9:.2f} ns per element each, a multiply "
-               f"measured alongside) per point, the T_l/T_s solve (divisions and roots) about half of it"
+               f"measured alongside) per point, the T_l/T_s solve (divisions and roots) {solve_share:.0%} of it"
                + (f"; whole arrays, at {whole / cached:.0%} of it, are bound by memory traffic (triad "
                   f"{bw / 1e9:.1f} GB/s), hence the pieces" if memory else ""))
     rows.append((f"bare kernel, whole arrays of {n:.0e}", whole, ""))
     rows.append((f"bare kernel, cache-sized pieces of {piece}", cached, f"bound by {verdict}"))
     record["bound"] = {"whole_points_per_s": whole, "cached_points_per_s": cached, "whole_over_cached": whole / cached,
                        "triad_GBps": bw / 1e9, "in_cache_pass_ns": per_pass * 1e9,
-                       "equivalent_passes_per_point": passes, "verdict": verdict}
+                       "equivalent_passes_per_point": passes, "solve_share": solve_share, "verdict": verdict}
     # the arithmetic bound: the same equations fused into one compiled loop per point (benchmarks/fused.py)
     try:
         import fused
@@ -229,9 +230,10 @@ def bench_kernel(n_points, loop_points, grid_side):
     fused.evaluate(*(v[:10] for v in args.values()))                  # compile outside the timing
     t_fused, out = timed(lambda: fused.evaluate(*args.values()), repeat=5)
     t_bnp, ds = timed(lambda: bnp.evaluate(**args), repeat=5)
-    diff = float(np.nanmax(np.abs(out[0] - ds.T_ratio.values) / ds.T_ratio.values))
-    scale = np.abs(out[6]) + np.abs(out[7]) + np.abs(out[8]) + np.abs(out[9])
-    diff_F = float(np.nanmax(np.abs(out[12] - ds.F_net.values) / scale))
+    out = dict(zip(OUTPUTS, out))                                     # fused.kernel writes OUTPUTS' order
+    diff = float(np.nanmax(np.abs(out["T_ratio"] - ds.T_ratio.values) / ds.T_ratio.values))
+    scale = sum(np.abs(out[f]) for f in ("F_A", "F_T", "F_st", "F_dyn"))
+    diff_F = float(np.nanmax(np.abs(out["F_net"] - ds.F_net.values) / scale))
     rows.append((f"fused compiled kernel (numba), {n_points[0]:.0e} points", n_points[0] / t_fused,
                  f"bnp.evaluate on the same points runs at {t_fused / t_bnp:.0%} of it; max rel. diff T_l/T_s "
                  f"{diff:.1e}, F_net {diff_F:.1e} of its terms"))

@@ -25,8 +25,6 @@ So the solver starts from the lesser of two upper bounds of the root, each prove
 2. in s = y - 1, the tangent of the convex h at s = 0, whose zero -h(0)/h'(0) (where h'(0) > 0) bounds the root
    from the right; it is tight for a heavy intruder, where the root is near y = 1 and the cubic loses digits.
 
-(The cubic without C1 is a third bound, tighter for some points with y < 1.22, but on random points of the domain
-it saves fewer Newton steps than it costs; benchmarks/run.py's "T_l/T_s solve alone" row measures the solve.)
 The cubic bound is a depressed cubic a y^3 + b y + c with a > 0, b < 0, c <= 0 and a negative value at y = 1, so
 its largest real root is > 1 and h is >= 0 there: it lies right of the true root. From there Newton steps in
 s = y - 1 converge monotonically (h is convex and increasing right of its root). In s, R_T = (m_l/m_s) s (2 + s)
@@ -34,7 +32,9 @@ has no cancellation (y - 1 itself loses digits when mu R_T << 1, a heavy intrude
 root. A step below 1e-9 s leaves, by quadratic convergence, an error near 1e-18 s: it is taken and the point is
 done. Iterations run only on points not yet done (gathered by index, not by mask); no loop over points. On random
 points of the whole domain (benchmarks/run.py's sample) Newton takes 2.45 steps per point on average: 1.4 in the
-tracer limit, 3.5 at finite phi_l/phi_s, 6 at most.
+tracer limit, 3.5 at finite phi_l/phi_s, 6 at most. (The cubic without C1 is a third bound, tighter for some
+points with y < 1.22, but over random points of the domain it saves fewer Newton steps than it costs;
+benchmarks/run.py's "T_l/T_s solve alone" row measures the solve.)
 """
 
 from __future__ import annotations
@@ -78,6 +78,10 @@ def gratio_residual(T_ratio, C1, C2, C3, C4, mass_ratio):
     return C1 * R**1.5 + C2 * Y**3 + C3 * Y * (R - 1.0) + C4
 
 
+def _flat(*arrays):
+    """The arrays broadcast together and flattened (contiguous 1-d float arrays), and their common shape."""
+    arrays = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in arrays))
+    return arrays[0].shape, [np.ascontiguousarray(x).reshape(-1) for x in arrays]
 
 
 def _cubic_largest_root(a, b, c):
@@ -107,9 +111,7 @@ def gratio_cubic_root(C2, C3, C4, mass_ratio):
     The largest real root y of a y^3 + b y + c (a = C2 + C3 m_l/m_s, b = -C3 (1 + m_l/m_s), c = C4), by
     :func:`_cubic_largest_root`. Returns R_T = (y^2 - 1) m_l/m_s, of the broadcast shape.
     """
-    C2, C3, C4, m = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (C2, C3, C4, mass_ratio)))
-    shape = m.shape
-    C2, C3, C4, m = (np.ascontiguousarray(x).reshape(-1) for x in (C2, C3, C4, m))
+    shape, (C2, C3, C4, m) = _flat(C2, C3, C4, mass_ratio)
     y = _cubic_largest_root(C2 + C3 * m, -C3 * (1.0 + m), C4)
     return ((y * y - 1.0) * m).reshape(shape)
 
@@ -131,9 +133,7 @@ def temperature_ratio(C1, C2, C3, C4, mass_ratio, *, max_iter=60):
     Returns a float array of the broadcast shape, converged to round-off. Points whose coefficients are not
     finite give NaN.
     """
-    C1, C2, C3, C4, m = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (C1, C2, C3, C4, mass_ratio)))
-    shape = C1.shape
-    C1, C2, C3, C4, m = (np.ascontiguousarray(x).reshape(-1) for x in (C1, C2, C3, C4, m))
+    shape, (C1, C2, C3, C4, m) = _flat(C1, C2, C3, C4, mass_ratio)
     # all collisions elastic (C1 = C2 = C4 = 0): eq. (Gratio) is C3 y (R_T - 1) = 0, whose root is exactly 1
     elastic = (C1 == 0.0) & (C2 == 0.0) & (C4 == 0.0)
     s = _start(C1, C2, C3, C4, m)
@@ -161,7 +161,6 @@ def temperature_ratio(C1, C2, C3, C4, mass_ratio, *, max_iter=60):
         R_new = m.take(finished) * new.take(finished) * (2.0 + new.take(finished))
         if finished.size == done.size:
             out[finished if idx is None else idx] = R_new
-            idx = finished[:0]
             break
         out[finished if idx is None else idx.take(finished)] = R_new
         keep = np.flatnonzero(~done)
