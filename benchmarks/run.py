@@ -195,12 +195,16 @@ def bench_kernel(n_points, loop_points, grid_side):
         rows.append(("(b) xyzpy", float("nan"), "not installed: pip install -e '.[bench]'"))
     # what bounds the kernel: the bare kernel on pieces that stay in cache (32768 points: ~0.25 MB per array)
     # against the same kernel on whole arrays (main-memory traffic); alike rates mean arithmetic bounds it.
+    from bnp.defaults import MODEL_DEFAULTS, SHAKING_DEFAULTS
     from bnp.physics.model import OUTPUTS, evaluate_arrays
 
     args = sample(n_points[-1], seed=3)
+    options = dict(dimension=MODEL_DEFAULTS["dimension"], equipartition=False,
+                   drag_prefactor=MODEL_DEFAULTS["drag_prefactor"], Gamma=SHAKING_DEFAULTS["Gamma"],
+                   amplitude_ratio=SHAKING_DEFAULTS["amplitude_ratio"], bed_height=SHAKING_DEFAULTS["bed_height"])
     kw = lambda sl: dict(e_ll=args["e"][sl], e_ls=args["e"][sl], e_ss=args["e"][sl], phi=args["phi"][sl],
                          phi_ratio=args["phi_ratio"][sl], size_ratio=args["size_ratio"][sl],
-                         density_ratio=args["density_ratio"][sl])
+                         density_ratio=args["density_ratio"][sl], **options)
     n = len(args["e"])
     t_whole, _ = timed(lambda: evaluate_arrays(**kw(slice(None))), repeat=2)
     t_cached, _ = timed(lambda: [evaluate_arrays(**kw(slice(i, i + piece))) for i in range(0, n, piece)], repeat=2)
@@ -311,7 +315,7 @@ def bench_e2e(sizes, floor_limit):
 
 
 def bench_thresholds(n_lines):
-    from bnp.spec import parse_spec
+    from bnp.cube.spec import parse_spec
 
     side = max(2, round(n_lines ** (1 / 3)))
     e = np.linspace(0.9, 0.999, side)

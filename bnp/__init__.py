@@ -1,14 +1,45 @@
-"""bnp: the kinetic theory of (reverse) Brazil-nut segregation of Alam, Trujillo & Herrmann (2006) as a tool."""
+"""bnp: the kinetic theory of (reverse) Brazil-nut segregation of Alam, Trujillo & Herrmann (2006) as a tool.
 
-__version__ = "0.1.0"
-#: bumped whenever a change alters any computed number (it enters the cache keys of stored cubes)
-MODEL_VERSION = "2"
+The package is layered by role; each layer imports only the ones below it:
 
-from .model import evaluate  # noqa: E402
-from .spec import load_spec  # noqa: E402
-from .store import open_cube  # noqa: E402
-from .study import run_study  # noqa: E402
-from .thresholds import critical_size_ratio, exact_thresholds, thresholds  # noqa: E402
+- :mod:`bnp.physics`: the paper's equations as pure array functions (no I/O, no metadata);
+- :mod:`bnp.defaults`, :mod:`bnp.variables`, :mod:`bnp.validation`, :mod:`bnp.provenance`, :mod:`bnp.model`:
+  shared facts, names and units, input checks, and :func:`bnp.evaluate`;
+- :mod:`bnp.cube`: study specs, grids, the netCDF store, running studies, slicing cubes;
+- :mod:`bnp.analysis`: thresholds, observation tables, comparisons, the paper's claims;
+- :mod:`bnp.plots`, :mod:`bnp.report`: figures and the claims report;
+- :mod:`bnp.workflow`: declarative workflows of registered step kinds;
+- :mod:`bnp.cli`: the ``bnp`` command.
 
-__all__ = ["evaluate", "load_spec", "open_cube", "run_study", "thresholds", "exact_thresholds",
-           "critical_size_ratio", "__version__", "MODEL_VERSION"]
+The public functions below are imported when first used, so ``import bnp`` stays light.
+"""
+
+import importlib
+
+import lazy_loader
+
+from .defaults import MODEL_VERSION, __version__
+
+#: modules that moved into a subpackage, still reachable as attributes (``bnp.grid.study_dataset``)
+MOVED = {"grid": "bnp.cube.grid", "compare": "bnp.analysis.compare"}
+
+_getattr, __dir__, __all__ = lazy_loader.attach(
+    __name__,
+    submodules=["physics", "cube", "analysis", "workflow", "plots", "report", "model", "variables", "validation",
+                "defaults", "provenance"],
+    submod_attrs={
+        "model": ["evaluate"],
+        "cube.spec": ["load_spec"],
+        "cube.store": ["open_cube"],
+        "cube.study": ["run_study"],
+        "cube.grid": ["study_dataset"],
+        "analysis.thresholds": ["thresholds", "exact_thresholds", "critical_size_ratio"],
+    },
+)
+__all__ = [*__all__, "MODEL_VERSION", "__version__"]
+
+
+def __getattr__(name):
+    if name in MOVED:
+        return importlib.import_module(MOVED[name])
+    return _getattr(name)

@@ -5,10 +5,21 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import __version__
+from .defaults import MODEL_DEFAULTS, SHAKING_DEFAULTS, TRACER_PHI_RATIO, __version__
+
+#: library parameters -> the options that set them, where the names differ (else ``--NAME``)
+FLAGS = {"variables": "--var", "path": "-o", "density_ratio, mass_ratio": "--density-ratio/--mass-ratio"}
+#: the point ``bnp point`` evaluates by default: Fig. 4 at rho_l = rho_s
+POINT_DEFAULTS = {"e": 0.95, "phi": 0.5, "phi_ratio": TRACER_PHI_RATIO, "size_ratio": 2.5}
 
 
 def threading_is_main() -> bool:
+    """Whether this is the main thread (signal handlers can only be set there).
+
+    Returns
+    -------
+    bool
+    """
     import threading
 
     return threading.current_thread() is threading.main_thread()
@@ -23,9 +34,8 @@ def _say(args):
 
 
 def _run(args) -> int:
-    from .study import default_spec, run_study
-
-    from .spec import load_spec
+    from .cube.spec import load_spec
+    from .cube.study import default_spec, run_study
 
     spec = load_spec(args.spec) if args.spec else default_spec()
     progress = False if args.quiet else None
@@ -38,7 +48,7 @@ def _run(args) -> int:
 def _ls(args) -> int:
     import xarray as xr
 
-    from .store import cube_files, store_dir
+    from .cube.store import cube_files, store_dir
 
     files = cube_files(args.store)
     if not files:
@@ -62,7 +72,7 @@ def _ls(args) -> int:
 
 
 def _show(args) -> int:
-    from .store import open_cube, resolve
+    from .cube.store import open_cube, resolve
 
     path = resolve(args.cube, args.store)
     ds = open_cube(path)
@@ -77,8 +87,8 @@ def _show(args) -> int:
 
 
 def _query(args) -> int:
-    from .query import parse_selection, query, to_csv, to_table
-    from .store import open_cube
+    from .cube.query import parse_selection, query, to_csv, to_table
+    from .cube.store import open_cube
 
     ds = open_cube(args.cube, args.store)
     subset, notes = query(ds, parse_selection(args.sel), args.var, args.method)
@@ -117,9 +127,9 @@ def _point(args) -> int:
 
 
 def _thresholds(args) -> int:
-    from .query import to_table
-    from .store import open_cube, resolve
-    from .thresholds import thresholds, thresholds_path, write_thresholds
+    from .analysis.thresholds import thresholds, thresholds_path, write_thresholds
+    from .cube.query import to_table
+    from .cube.store import open_cube, resolve
 
     path = resolve(args.cube, args.store)
     ds = thresholds(open_cube(path), along=args.along, var=args.var, level=args.level)
@@ -147,8 +157,8 @@ def _workflow(args) -> int:
 
 def _plot(args) -> int:
     from . import plots
-    from .query import parse_selection
-    from .store import open_cube
+    from .cube.query import parse_selection
+    from .cube.store import open_cube
 
     ds = open_cube(args.cube, args.store)
     obj = plots.lines(ds, args.x, args.y, by=args.by, sel=parse_selection(args.sel), title=args.title or "")
@@ -157,8 +167,8 @@ def _plot(args) -> int:
 
 
 def _compare(args) -> int:
-    from . import compare as cmp
-    from .observations import load_table
+    from .analysis import compare as cmp
+    from .analysis.observations import load_table
 
     table = load_table(args.table)
     assume = cmp.parse_assumptions(args.assume)
@@ -168,74 +178,79 @@ def _compare(args) -> int:
     if args.output:
         print(cmp.write(results, args.output))
     if args.plot:
-        print(cmp.plot(results, table, args.plot, assume))
+        from .plots import observations_on_thresholds
+
+        print(observations_on_thresholds(table, assume, args.plot))
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bnp", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"bnp {__version__}")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = parser.add_subparsers(dest="command", required=True)
+STORE_HELP = "store folder (default: $BNP_STORE, else ./store)"
+CUBE_HELP = "a cube file, or a study name in the store"
 
+
+def _add_point(sub):
     p = sub.add_parser("point", help="every model variable at one parameter point (default: Fig. 4, rho_l=rho_s)")
-    p.add_argument("--e", type=float, default=0.95)
-    p.add_argument("--phi", type=float, default=0.5)
-    p.add_argument("--phi-ratio", dest="phi_ratio", type=float, default=1e-8)
-    p.add_argument("--size-ratio", dest="size_ratio", type=float, default=2.5)
+    for name, value in POINT_DEFAULTS.items():
+        p.add_argument(f"--{name.replace('_', '-')}", dest=name, type=float, default=value)
     p.add_argument("--density-ratio", dest="density_ratio", type=float, default=None)
     p.add_argument("--mass-ratio", dest="mass_ratio", type=float, default=None)
-    p.add_argument("--dimension", type=int, default=3)
-    p.add_argument("--temperature", default="barrat-trizac")
-    p.add_argument("--drag-prefactor", dest="drag_prefactor", type=float, default=0.25)
-    p.add_argument("--Gamma", type=float, default=5.0)
-    p.add_argument("--amplitude-ratio", dest="amplitude_ratio", type=float, default=0.01)
-    p.add_argument("--bed-height", dest="bed_height", type=float, default=10.0)
+    p.add_argument("--dimension", type=int, default=MODEL_DEFAULTS["dimension"])
+    p.add_argument("--temperature", default=MODEL_DEFAULTS["temperature"])
+    p.add_argument("--drag-prefactor", dest="drag_prefactor", type=float, default=MODEL_DEFAULTS["drag_prefactor"])
+    for name in ("Gamma", "amplitude_ratio", "bed_height"):
+        p.add_argument(f"--{name.replace('_', '-')}", dest=name, type=float, default=SHAKING_DEFAULTS[name])
     p.set_defaults(func=_point)
 
-    store_help = "store folder (default: $BNP_STORE, else ./store)"
+
+def _add_run(sub):
     p = sub.add_parser("run", help="compute a study spec into a cube (no SPEC: the embedded default study)")
     p.add_argument("spec", nargs="?", help="a study spec (TOML); default: the embedded reverse-buoyancy study")
-    p.add_argument("--store", help=store_help)
+    p.add_argument("--store", help=STORE_HELP)
     p.add_argument("--scheduler", help="a dask.distributed scheduler address, tcp://HOST:PORT (default: local threads)")
     p.add_argument("--force", action="store_true", help="recompute even if the cube exists")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no messages; only the cube path")
     p.set_defaults(func=_run)
 
+
+def _add_store_commands(sub):
     p = sub.add_parser("ls", help="the cubes in the store")
-    p.add_argument("--store", help=store_help)
+    p.add_argument("--store", help=STORE_HELP)
     p.set_defaults(func=_ls)
 
     p = sub.add_parser("show", help="a cube's structure and provenance")
-    p.add_argument("cube", help="a cube file, or a study name in the store")
-    p.add_argument("--store", help=store_help)
+    p.add_argument("cube", help=CUBE_HELP)
+    p.add_argument("--store", help=STORE_HELP)
     p.set_defaults(func=_show)
 
     p = sub.add_parser("query", help="slice a saved cube")
-    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("cube", help=CUBE_HELP)
     p.add_argument("--sel", action="append", default=[], metavar="NAME=VALUE", help="select (repeatable)")
     p.add_argument("--var", nargs="+", metavar="VAR", help="variables to keep (default: all)")
     p.add_argument("--method", default="nearest", choices=["nearest", "interp"])
     p.add_argument("--format", default="table", choices=["table", "csv", "netcdf"])
     p.add_argument("-o", "--output", metavar="OUT", help="write to OUT instead of standard output")
-    p.add_argument("--store", help=store_help)
+    p.add_argument("--store", help=STORE_HELP)
     p.set_defaults(func=_query)
 
+
+def _add_thresholds(sub):
     p = sub.add_parser("thresholds", help="where the intruder switches between rising and sinking, from a cube")
-    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("cube", help=CUBE_HELP)
     p.add_argument("--along", default="density_ratio", help="the axis to search along (default: density_ratio)")
     p.add_argument("--var", default="F_net", help="the variable whose crossings to find (default: F_net)")
     p.add_argument("--level", type=float, default=0.0, help="the crossing level (default 0; e.g. T_ratio at 1)")
     p.add_argument("-o", "--output", metavar="OUT", help="netCDF file to write (default: beside the cube)")
     p.add_argument("--quiet", action="store_true", help="print only the output path")
-    p.add_argument("--store", help=store_help)
+    p.add_argument("--store", help=STORE_HELP)
     p.set_defaults(func=_thresholds)
 
+
+def _add_workflow(sub):
     p = sub.add_parser("workflow", help="multi-step pipelines (workflows/*.toml)")
     wsub = p.add_subparsers(dest="action", required=True)
     w = wsub.add_parser("run", help="run a workflow; unchanged steps are not redone")
     w.add_argument("workflow", help="a workflow file, e.g. workflows/reproduce-paper.toml")
-    w.add_argument("--store", help=store_help)
+    w.add_argument("--store", help=STORE_HELP)
     w.add_argument("--out", help="output folder for figures and report (default: ./out/WORKFLOW-NAME)")
     w.add_argument("--scheduler", help="a dask.distributed scheduler address for the run steps")
     w.add_argument("--coarsen", type=int, default=1, metavar="N",
@@ -243,6 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--quiet", action="store_true", help="no messages; only the report path")
     w.set_defaults(func=_workflow)
 
+
+def _add_compare(sub):
     p = sub.add_parser("compare", help="an observation table (data/*.csv) against the model")
     p.add_argument("table", help="a CSV table with its sidecar TOML, e.g. data/literature-regimes.csv")
     p.add_argument("--assume", action="append", default=[], metavar="NAME=V[,V...][,NAME=V...]",
@@ -252,8 +269,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="draw the observations on the model's thresholds: FILE.png or FILE.html")
     p.set_defaults(func=_compare)
 
+
+def _add_plot(sub):
     p = sub.add_parser("plot", help="plot variables of a saved cube against an axis")
-    p.add_argument("cube", help="a cube file, or a study name in the store")
+    p.add_argument("cube", help=CUBE_HELP)
     p.add_argument("--x", required=True, help="the axis (or derived ratio) on the horizontal axis")
     p.add_argument("--y", required=True, nargs="+", help="variables to plot")
     p.add_argument("--by", help="one curve per value of this axis")
@@ -261,9 +280,43 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fix the other axes (nearest grid value; repeatable)")
     p.add_argument("--title", help="figure title")
     p.add_argument("-o", "--output", required=True, help="FILE.png (static) or FILE.html (interactive, offline)")
-    p.add_argument("--store", help=store_help)
+    p.add_argument("--store", help=STORE_HELP)
     p.set_defaults(func=_plot)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``bnp`` command's argument parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    parser = argparse.ArgumentParser(prog="bnp", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"bnp {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in (_add_point, _add_run, _add_store_commands, _add_thresholds, _add_workflow, _add_compare, _add_plot):
+        add(sub)
     return parser
+
+
+def flag_message(exc) -> str:
+    """An error of the library in the command line's words.
+
+    Parameters
+    ----------
+    exc : Exception
+        A ``ValueError``; a :class:`bnp.validation.ParameterError` names its parameter by the option that set it.
+
+    Returns
+    -------
+    str
+    """
+    from .validation import ParameterError
+
+    if isinstance(exc, ParameterError):
+        return exc.for_flag(FLAGS.get(exc.parameter, f"--{exc.parameter.replace('_', '-')}"))
+    return str(exc)
 
 
 def _terminate(signum, frame):
@@ -271,9 +324,22 @@ def _terminate(signum, frame):
 
 
 def main(argv=None) -> int:
+    """Run the ``bnp`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 on success, 2 for bad input (one line per problem on stderr), 1 for a failure of bnp itself,
+        130 when interrupted.
+    """
     import signal
 
-    from .spec import SpecError  # (TableError and WorkflowError are SpecErrors: one line per problem)
+    from .cube.spec import SpecError  # (TableError and WorkflowError are SpecErrors: one line per problem)
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -295,7 +361,7 @@ def main(argv=None) -> int:
     except (ValueError, UsageError) as exc:
         if args.debug:
             raise
-        print(f"bnp {args.command}: {exc}", file=sys.stderr)
+        print(f"bnp {args.command}: {flag_message(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         detail = f": {exc.args[0]}" if exc.args else ""

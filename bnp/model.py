@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from .physics.dynamics import DRAG_PREFACTOR
-from .physics.model import OUTPUTS, evaluate_arrays
-from .validation import check_option, check_value
+from .defaults import AXES, MODEL_DEFAULTS, SHAKING_DEFAULTS
+from .physics.model import OUTPUTS, evaluate_arrays, restitution_pairs
+from .validation import ParameterError, check_option, check_value
 from .variables import attrs_for
 
 #: array-valued parameters of evaluate, in the kernel's argument order
@@ -41,66 +41,118 @@ def _kernel(*args, ratio_name, dimension, equipartition):
     return tuple(o.reshape(shape) for o in out)
 
 
-def evaluate(*, e, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=None, dimension=3,
-             temperature="barrat-trizac", drag_prefactor=DRAG_PREFACTOR, Gamma=5.0, amplitude_ratio=0.01,
-             bed_height=10.0, e_ll=None, e_ls=None, e_ss=None) -> xr.Dataset:
+def evaluate(*, e, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=None,
+             dimension=MODEL_DEFAULTS["dimension"], temperature=MODEL_DEFAULTS["temperature"],
+             drag_prefactor=MODEL_DEFAULTS["drag_prefactor"], Gamma=SHAKING_DEFAULTS["Gamma"],
+             amplitude_ratio=SHAKING_DEFAULTS["amplitude_ratio"], bed_height=SHAKING_DEFAULTS["bed_height"],
+             e_ll=None, e_ls=None, e_ss=None) -> xr.Dataset:
     """Evaluate the kinetic theory of Alam, Trujillo & Herrmann (2006) at every point of the inputs.
 
-    Parameters (numbers, NumPy arrays that broadcast, or xarray DataArrays whose dimensions are kept; with
-    DataArrays, every other argument must be a scalar or a DataArray too):
+    Sections II-V of the paper composed (:func:`bnp.physics.model.evaluate_arrays`): the contact values and
+    compressibility factors (Section II), T_l/T_s from eq. (Gratio), the forces of eq. (sforce1) and the
+    criterion (SegCrit), the bed temperature (temp_nd), the drift (vel1) and the rise time (rtime).
 
-    e : coefficient of restitution, 0 <= e <= 1; ``e_ll``, ``e_ls``, ``e_ss`` override it per pair
-    phi : total volume fraction phi_l + phi_s, 0 < phi < 1
-    phi_ratio : phi_l / phi_s >= 0 (the paper's tracer limit is 1e-8; 0 is the exact limit)
-    size_ratio : r_l / r_s > 0
-    density_ratio, mass_ratio : rho_l/rho_s or m_l/m_s > 0; exactly one of them
-    dimension : 2 (disks) or 3 (spheres)
-    temperature : "barrat-trizac" (T_l/T_s from eq. Gratio) or "equipartition" (T_l = T_s, Jenkins & Yoon)
-    drag_prefactor : the 1/4 in K_ls of the drag beta_0 (Section V; 1/2 reproduces eq. dynamics)
-    Gamma, amplitude_ratio, bed_height : shaking strength A omega^2/g, A/(2 r_l), H/(2 r_l)
+    Parameters
+    ----------
+    e : float or array_like or xarray.DataArray
+        Coefficient of restitution, 0 <= e <= 1 [1]; ``e_ll``, ``e_ls``, ``e_ss`` override it per pair.
+    phi : float or array_like or xarray.DataArray
+        Total volume fraction phi_l + phi_s, 0 < phi < 1 [1].
+    phi_ratio : float or array_like or xarray.DataArray
+        phi_l / phi_s >= 0 [1]; the paper's tracer limit is 1e-8, 0 is the exact limit.
+    size_ratio : float or array_like or xarray.DataArray
+        r_l / r_s > 0 [1].
+    density_ratio, mass_ratio : float or array_like or xarray.DataArray, optional
+        rho_l/rho_s or m_l/m_s > 0 [1]: exactly one of them.
+    dimension : {3, 2}, optional
+        3 spheres, 2 disks.
+    temperature : {"barrat-trizac", "equipartition"}, optional
+        T_l/T_s from eq. (Gratio), or T_l = T_s (Jenkins & Yoon).
+    drag_prefactor : float, optional
+        The 1/4 in K_ls of the drag beta_0 (Section V; 1/2 reproduces eq. (dynamics); docs/theory.md, reading 2).
+    Gamma : float, optional
+        Shaking strength A omega^2 / g [1].
+    amplitude_ratio : float, optional
+        Shaking amplitude over intruder diameter A / (2 r_l) [1].
+    bed_height : float, optional
+        Bed height over intruder diameter H / (2 r_l) [1].
+    e_ll, e_ls, e_ss : float or array_like, optional
+        Restitution coefficients of the intruder-intruder, intruder-bed and bed-bed pairs (default: ``e``).
 
-    Returns an ``xarray.Dataset`` with the variables of :data:`bnp.variables.VARIABLES`, each with ``units``
-    and ``long_name``. Dask-backed DataArrays stay lazy. Raises ``ValueError`` naming the parameter, the
-    value and the allowed range for any input outside the model's domain.
+    Returns
+    -------
+    xarray.Dataset
+        The variables of :data:`bnp.variables.VARIABLES`, each with ``units`` and ``long_name``. Numbers and
+        NumPy arrays broadcast (dimensions ``dim_0, dim_1, ...``); DataArrays keep their dimensions, and
+        dask-backed ones stay lazy. With DataArrays every other argument must be a scalar or a DataArray too.
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        A ``ValueError`` naming the parameter, the value and the allowed range, for any input outside the
+        model's domain.
+
+    References
+    ----------
+    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
+
+    Examples
+    --------
+    >>> import bnp
+    >>> ds = bnp.evaluate(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=2.5, density_ratio=1.0)
+    >>> int(ds.regime)
+    -1
     """
     check_option("dimension", dimension)
     check_option("temperature", temperature)
-    if (density_ratio is None) == (mass_ratio is None):
-        given = "both" if density_ratio is not None else "neither"
-        raise ValueError(f"density_ratio, mass_ratio: {given} given; give exactly one of them")
-    ratio_name = "mass_ratio" if density_ratio is None else "density_ratio"
-    ratio = mass_ratio if density_ratio is None else density_ratio
-    args = {"e_ll": e if e_ll is None else e_ll, "e_ls": e if e_ls is None else e_ls,
-            "e_ss": e if e_ss is None else e_ss, "phi": phi, "phi_ratio": phi_ratio, "size_ratio": size_ratio,
+    ratio_name, ratio = _ratio(density_ratio, mass_ratio)
+    e_ll, e_ls, e_ss = restitution_pairs(e, e_ll, e_ls, e_ss)
+    args = {"e_ll": e_ll, "e_ls": e_ls, "e_ss": e_ss, "phi": phi, "phi_ratio": phi_ratio, "size_ratio": size_ratio,
             "ratio": ratio, "Gamma": Gamma, "amplitude_ratio": amplitude_ratio, "bed_height": bed_height,
             "drag_prefactor": drag_prefactor}
     check_value("e", e)
     options = {"ratio_name": ratio_name, "dimension": dimension, "equipartition": temperature == "equipartition"}
-    arrays = [args[name] for name in ARRAY_PARAMETERS]
-
-    if any(isinstance(a, xr.DataArray) for a in arrays):
-        for name, a in args.items():
-            if not isinstance(a, xr.DataArray) and np.ndim(a) > 0:
-                shown = ratio_name if name == "ratio" else name
-                raise ValueError(f"{shown}: a NumPy array cannot be mixed with DataArrays (its dimensions would "
-                                 f"be unnamed); give it as an xarray.DataArray or a scalar")
-        results = xr.apply_ufunc(
-            _kernel, *arrays, kwargs=options, output_core_dims=[[]] * len(OUTPUTS),
-            dask="parallelized", output_dtypes=[float] * len(OUTPUTS),
-        )
-        coords = set().union(*(a.coords for a in arrays if isinstance(a, xr.DataArray)))
-        # an input ratio given as a coordinate stays that coordinate (its values are the output's)
-        ds = xr.Dataset({name: r for name, r in zip(OUTPUTS, results) if name not in coords})
-        for name in ds.coords:
-            if name in ("e", "phi", "phi_ratio", "size_ratio", "density_ratio", "mass_ratio") and \
-                    "units" not in ds[name].attrs:
-                ds[name].attrs.update(attrs_for(name))
+    if any(isinstance(a, xr.DataArray) for a in args.values()):
+        ds = _evaluate_dataarrays(args, options)
     else:
-        results = _kernel(*arrays, **options)
+        results = _kernel(*(args[name] for name in ARRAY_PARAMETERS), **options)
         dims = tuple(f"dim_{i}" for i in range(np.ndim(results[0])))
         ds = xr.Dataset({name: (dims, value) for name, value in zip(OUTPUTS, results)})
     for name in OUTPUTS:
         ds[name].attrs.update(attrs_for(name))
     ds.attrs.update(dimension=dimension, temperature=temperature, model="Alam, Trujillo & Herrmann (2006), "
                     "J. Stat. Phys. 124, 587")
+    return ds
+
+
+def _ratio(density_ratio, mass_ratio):
+    """(name, value) of the one ratio given."""
+    if (density_ratio is None) == (mass_ratio is None):
+        given = "both" if density_ratio is not None else "neither"
+        raise ParameterError("density_ratio, mass_ratio", given, "give exactly one of them",
+                             f"density_ratio, mass_ratio: {given} given; give exactly one of them")
+    return ("mass_ratio", mass_ratio) if density_ratio is None else ("density_ratio", density_ratio)
+
+
+def _evaluate_dataarrays(args, options) -> xr.Dataset:
+    """The kernel through ``xarray.apply_ufunc``: dimensions kept, dask stays lazy."""
+    ratio_name = options["ratio_name"]
+    for name, a in args.items():
+        if not isinstance(a, xr.DataArray) and np.ndim(a) > 0:
+            shown = ratio_name if name == "ratio" else name
+            raise ParameterError(shown, "an array", "a NumPy array cannot be mixed with DataArrays (its "
+                                 "dimensions would be unnamed); give it as an xarray.DataArray or a scalar",
+                                 f"{shown}: a NumPy array cannot be mixed with DataArrays (its dimensions would "
+                                 f"be unnamed); give it as an xarray.DataArray or a scalar")
+    arrays = [args[name] for name in ARRAY_PARAMETERS]
+    results = xr.apply_ufunc(
+        _kernel, *arrays, kwargs=options, output_core_dims=[[]] * len(OUTPUTS),
+        dask="parallelized", output_dtypes=[float] * len(OUTPUTS),
+    )
+    coords = set().union(*(a.coords for a in arrays if isinstance(a, xr.DataArray)))
+    # an input ratio given as a coordinate stays that coordinate (its values are the output's)
+    ds = xr.Dataset({name: r for name, r in zip(OUTPUTS, results) if name not in coords})
+    for name in ds.coords:
+        if name in AXES and "units" not in ds[name].attrs:
+            ds[name].attrs.update(attrs_for(name))
     return ds

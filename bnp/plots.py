@@ -13,8 +13,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import math
+
 import numpy as np
 import xarray as xr
+
+from .analysis.observations import Table, load_table
+from .analysis.thresholds import exact_thresholds
+from .cube.query import select
+from .validation import ParameterError
 
 SIGNED_UNITS = ("m_s g", "A omega")      # forces and velocities: a zero line by default
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"]
@@ -73,12 +80,7 @@ def is_log(values) -> bool:
 
 
 def _select(ds, sel):
-    for name, value in (sel or {}).items():
-        if name in ds.dims:
-            ds = ds.sel({name: value}, method="nearest")
-        elif name in ds.coords and not np.isclose(float(ds[name]), value):
-            raise ValueError(f"--sel {name}={value:g}: the cube has {name} = {float(ds[name]):g} only")
-    return ds
+    return select(ds, sel, "nearest", ignore_absent=True)[0]
 
 
 def _curve_data(ds, x, y):
@@ -88,7 +90,8 @@ def _curve_data(ds, x, y):
         return ds[x].values, da.transpose(base, ...).values
     extra = [d for d in da.dims if d != x]
     if extra:
-        raise ValueError(f"{y} still varies along {', '.join(extra)}: select a value with --sel or plot --by it")
+        raise ParameterError("y", y, f"still varies along {', '.join(extra)}: select a value of it (sel) or draw "
+                                     f"one curve per value (by)")
     return ds[x].values, da.values
 
 
@@ -102,11 +105,11 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
     ys = [y] if isinstance(y, str) else list(y)
     for name in ys:
         if name not in ds.data_vars:
-            raise ValueError(f"--y {name}: not a variable of the cube; allowed {', '.join(ds.data_vars)}")
+            raise ParameterError("y", name, f"not a variable of the cube; allowed {', '.join(ds.data_vars)}")
     if x not in ds.coords:
-        raise ValueError(f"--x {x}: not an axis of the cube; allowed {', '.join(ds.dims)}")
+        raise ParameterError("x", x, f"not an axis of the cube; allowed {', '.join(ds.dims)}")
     if by is not None and by not in ds.dims:
-        raise ValueError(f"--by {by}: not an axis of the cube; allowed {', '.join(d for d in ds.dims if d != x)}")
+        raise ParameterError("by", by, f"not an axis of the cube; allowed {', '.join(d for d in ds.dims if d != x)}")
     ds = _select(ds, sel)
     groups = [(None, ds)] if by is None else [(float(v), ds.sel({by: v})) for v in ds[by].values]
     xdim = hv.Dimension(x, label=label(ds[x]))
@@ -163,7 +166,8 @@ def phase_diagram(thr: xr.Dataset, by: str, title: str = "", equal_density: bool
     """Threshold curves in the (r_l/r_s, m_l/m_s) plane from thresholds along ``mass_ratio``, one per ``by`` value."""
     hv = _hv()
     if "mass_ratio_1" not in thr:
-        raise ValueError("a phase diagram needs thresholds of F_net along mass_ratio")
+        raise ParameterError("thr", thr.attrs.get("title", "thresholds"),
+                             "a phase diagram needs thresholds of F_net along mass_ratio")
     size = thr["size_ratio"].values
     xdim = hv.Dimension("size_ratio", label=label(thr["size_ratio"]))
     ydim = hv.Dimension("mass_ratio", label="mass ratio m_l/m_s")
@@ -218,5 +222,51 @@ def save(obj, path) -> Path:
 
         hv.save(obj, path, backend="bokeh", resources=INLINE, title=path.stem)
     else:
-        raise ValueError(f"-o {path}: allowed .png (static) or .html (interactive)")
+        raise ParameterError("path", str(path), "allowed .png (static) or .html (interactive)")
     return path
+
+
+def observations_on_thresholds(table, assume: dict, path) -> Path:
+    """Observations (ranges as boxes, thresholds as points) on the model's R_rho1/R_rho2 curves over r_l/r_s.
+
+    Parameters
+    ----------
+    table : Table or str or path-like
+        An observation table (:func:`bnp.analysis.observations.load_table`).
+    assume : dict
+        Name -> list of values, as for :func:`bnp.analysis.compare.compare`; the curves are drawn at the first
+        value of e, phi and phi_ratio (0.95, 0.5 and 1e-8 where not assumed).
+    path : str or path-like
+        ``.png`` or ``.html``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    hv = _hv()
+    table = table if isinstance(table, Table) else load_table(table)
+    e = assume.get("e", [0.95])[0]
+    phi = assume.get("phi", [0.5])[0]
+    q = assume.get("phi_ratio", [1e-8])[0]
+    sizes = np.geomspace(1.0, 100.0, 300)
+    t = exact_thresholds(e=e, phi=phi, phi_ratio=q, size_ratio=sizes)
+    xdim = hv.Dimension("size_ratio", label="size ratio r_l/r_s")
+    ydim = hv.Dimension("rho", label="density ratio rho_l/rho_s")
+    elements = [opts(hv.Curve((sizes, t[n].values), xdim, ydim, label=f"model {n} (e={e:g}, phi={phi:g})"),
+                     color=c) for n, c in (("R_rho1", "#1f77b4"), ("R_rho2", "#d62728"))]
+    for row in table.rows:
+        s0, s1 = row.get("size_ratio_min"), row.get("size_ratio_max")
+        if s0 is None and s1 is None:
+            continue
+        s0, s1 = s0 or s1 / 10, s1 or s0 * 10
+        if table.kind == "threshold":
+            elements.append(hv.Scatter(([math.sqrt(s0 * s1)], [row["value"]]), xdim, ydim, label=row["id"])
+                            .opts(marker="o", backend="matplotlib").opts(size=10, backend="bokeh"))
+        else:
+            d0, d1 = row.get("density_ratio_min") or 1e-2, row.get("density_ratio_max") or 1e2
+            elements.append(opts(hv.Curve(([s0, s1, s1, s0, s0], [d0, d0, d1, d1, d0]), xdim, ydim,
+                                          label=f"{row['id']} ({row.get('observed', row.get('feature'))})"),
+                                 linestyle="dashed"))
+    obj = _style(hv.Overlay(elements).relabel(table.title), logx=True, logy=True, legend="right")
+    return save(layout([obj]), path)

@@ -5,9 +5,8 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-from . import __version__
-from .claims import claim_set, evaluate_claims
-from .store import now_utc
+from .defaults import __version__
+from .provenance import now_utc
 
 
 def _fmt(v, unit=""):
@@ -17,9 +16,19 @@ def _fmt(v, unit=""):
 
 
 def claims_markdown(rows) -> str:
+    """The claims as a Markdown table, followed by a paragraph on each claim that does not reproduce.
+
+    Parameters
+    ----------
+    rows : list of dict
+        From :func:`bnp.analysis.claims.evaluate_claims`.
+
+    Returns
+    -------
+    str
+    """
     agree = sum(r["verdict"] == "agrees" for r in rows)
-    lines = [f"{agree} of {len(rows)} claims agree with what the equations give "
-             f"({sum(r['verdict'] == 'not checked' for r in rows)} not checked).", "",
+    lines = [f"{agree} of {len(rows)} claims agree with what the equations give.", "",
              "| section | claim | printed | computed | relative difference | verdict |",
              "|---|---|---|---|---|---|"]
     for r in rows:
@@ -42,52 +51,83 @@ def claims_markdown(rows) -> str:
     return "\n".join(lines)
 
 
-def write_report(wf, products, figures, outputs, options, factor=1):
+def write_report(outputs, *, title, source, claims, figures=(), comparisons=(), cubes=(), factor=1):
+    """Write the claims report as Markdown and HTML.
+
+    Parameters
+    ----------
+    outputs : tuple of path-like
+        ``(report.md, report.html)``.
+    title : str
+        The report's title.
+    source : str or path-like
+        The workflow file it was made from.
+    claims : list of dict
+        Rows of :func:`bnp.analysis.claims.evaluate_claims`.
+    figures : list of dict, optional
+        ``title``, ``caption``, ``id`` and ``files`` (a PNG and an HTML file) of each figure.
+    comparisons : list of dict, optional
+        ``id``, ``data`` (the table), ``assumed`` (text) and ``summary`` (text) of each comparison.
+    cubes : list of dict, optional
+        ``id``, ``study``, ``hash`` and ``file`` of each cube.
+    factor : int, optional
+        The ``--coarsen`` factor of a reduced run (said at the top).
+
+    Returns
+    -------
+    list of dict
+        ``claims``.
+    """
     md_path, html_path = (Path(p) for p in outputs)
-    rows = evaluate_claims(claim_set(options["claims"]), products)
-    title = options.get("title", wf.title)
+    rel = lambda p: Path(p).relative_to(md_path.parent).as_posix()
     parts = [f"# {title}", "",
-             f"Written by bnp {__version__} on {now_utc()} from `{wf.path}`. Every computed value below comes from "
+             f"Written by bnp {__version__} on {now_utc()} from `{source}`. Every computed value below comes from "
              f"the cubes and thresholds of this run; verdicts compare it with the printed value at the printed "
              f"precision (a number agrees when it rounds to the printed digits).", ""]
     if factor > 1:
         parts += [f"**Reduced run** (`--coarsen {factor}`): range axes have about 1/{factor} of their points. "
                   f"Thresholds are refined with the model and do not depend on the grid; grid-read features "
                   f"(peak positions) are coarser.", ""]
-    parts += ["## Claims of the text", "", claims_markdown(rows), "", "## Figures", ""]
-    for sid, outs in figures.items():
-        step = wf.step(sid)
-        png = next(Path(p) for p in outs if p.endswith(".png"))
-        htm = next(Path(p) for p in outs if p.endswith(".html"))
-        rel = lambda p: Path(p).relative_to(md_path.parent).as_posix()
-        parts += [f"### {step.options.get('title', sid)}", ""]
-        if step.options.get("caption"):
-            parts += [step.options["caption"], ""]
-        parts += [f"![{sid}]({rel(png)})", "", f"[interactive version]({rel(htm)})", ""]
-    compares = [s for s in wf.steps if s.kind == "compare" and s.id in products]
-    if compares:
+    parts += ["## Claims of the text", "", claims_markdown(claims), "", "## Figures", ""]
+    for f in figures:
+        png = next(p for p in f["files"] if str(p).endswith(".png"))
+        htm = next(p for p in f["files"] if str(p).endswith(".html"))
+        parts += [f"### {f['title']}", ""]
+        if f.get("caption"):
+            parts += [f["caption"], ""]
+        parts += [f"![{f['id']}]({rel(png)})", "", f"[interactive version]({rel(htm)})", ""]
+    if comparisons:
         parts += ["## Comparison with experiments", "",
                   "Each observation against the model at the same conditions; e, phi and phi_ratio are assumed "
                   "(lists are swept) as the step says; rows whose source gives no size or density are not "
                   "comparable unless one is assumed.", ""]
-        for s in compares:
-            assume = ", ".join(f"{k} = {v}" for k, v in s.options.get("assume", {}).items())
-            parts += [f"### {s.id}: {s.options['data']} (assumed: {assume})", "", "```", products[s.id].strip(),
+        for c in comparisons:
+            parts += [f"### {c['id']}: {c['data']} (assumed: {c['assumed']})", "", "```", c["summary"].strip(),
                       "```", ""]
     parts += ["## Cubes", "", "| step | study | spec hash | file |", "|---|---|---|---|"]
-    for s in wf.steps:
-        if s.kind == "run" and s.id in products:
-            c = products[s.id]
-            parts.append(f"| {s.id} | {c.attrs.get('study')} | {c.attrs.get('spec_hash')} | "
-                         f"`{c.encoding.get('source', '')}` |")
+    for c in cubes:
+        parts.append(f"| {c['id']} | {c['study']} | {c['hash']} | `{c['file']}` |")
     md = "\n".join(parts) + "\n"
     md_path.parent.mkdir(parents=True, exist_ok=True)
     md_path.write_text(md, encoding="utf-8")
     html_path.write_text(to_html(md, title), encoding="utf-8")
-    return rows
+    return claims
 
 
 def to_html(md: str, title: str) -> str:
+    """A standalone HTML page of a Markdown text.
+
+    Parameters
+    ----------
+    md : str
+        Markdown (with tables).
+    title : str
+        The page's title.
+
+    Returns
+    -------
+    str
+    """
     import markdown
 
     body = markdown.markdown(md, extensions=["tables"])

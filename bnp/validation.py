@@ -1,4 +1,9 @@
-"""Checks of model parameters: one clear line naming the parameter, the value found and what is allowed."""
+"""Checks of user input: parameter ranges, option choices and the keys of TOML tables, each failing with one line
+that names the parameter (or key), the value found and what is allowed.
+
+Library errors speak the API's language (``along='rho': ...``); :mod:`bnp.cli` turns them into the command line's
+(``--along rho: ...``) through :attr:`ParameterError.parameter`.
+"""
 
 from __future__ import annotations
 
@@ -27,14 +32,136 @@ OPTIONS = {
     "temperature": ("barrat-trizac", "equipartition"),
 }
 
+#: the relative tolerance within which a coordinate value is "the" grid value (selection, scalar coordinates)
+SAME_VALUE_RTOL = 1e-9
+
+
+class ParameterError(ValueError):
+    """A bad value of one parameter of a library function, in the API's words.
+
+    Parameters
+    ----------
+    parameter : str
+        The parameter's name, as in the function's signature (``"along"``, ``"sel"``, ``"e"``).
+    value : object
+        The value found; for a mapping parameter such as ``sel`` the item, as ``"NAME=VALUE"``.
+    detail : str
+        What is wrong and what is allowed.
+    text : str, optional
+        The whole message, where it reads better than ``parameter=value: detail`` and names no flag either
+        (the range checks: ``phi = 1.5 is outside the allowed range 0 < phi < 1``).
+
+    Notes
+    -----
+    ``str(error)`` is ``"parameter=value: detail"`` (or ``text``); :meth:`for_flag` gives the command line's
+    ``"--flag value: detail"``.
+    """
+
+    def __init__(self, parameter: str, value, detail: str, text: str | None = None):
+        self.parameter, self.value, self.detail, self.text = parameter, value, detail, text
+        super().__init__(text or f"{parameter}={self._shown()}: {detail}")
+
+    def _shown(self) -> str:
+        return self.value if isinstance(self.value, str) and "=" in self.value else repr(self.value)
+
+    def for_flag(self, flag: str) -> str:
+        """The message in the command line's words.
+
+        Parameters
+        ----------
+        flag : str
+            The option that set the parameter, e.g. ``"--along"``.
+
+        Returns
+        -------
+        str
+            ``"FLAG VALUE: detail"``, or the message itself where it was given whole (``text``).
+        """
+        if self.text:
+            return self.text
+        value = self.value if isinstance(self.value, str) else f"{self.value:g}" if is_number(self.value) \
+            else str(self.value)
+        return f"{flag} {value}: {self.detail}"
+
+
+def is_number(x) -> bool:
+    """Whether ``x`` is an int or a float (``True`` and ``False`` are not numbers here).
+
+    Parameters
+    ----------
+    x : object
+        Any value read from a TOML file or given by a caller.
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def check_keys(where: str, table: dict, allowed, required=(), problems: list[str] | None = None,
+               what: str = "key") -> list[str]:
+    """Report the unknown and the missing keys of a TOML table, one line each.
+
+    The one key checker of specs, workflows and observation tables.
+
+    Parameters
+    ----------
+    where : str
+        The location prefix of every line: ``"spec.toml: model"`` gives ``spec.toml: model.KEY``; a prefix that
+        ends in a space or a colon is followed by the key directly.
+    table : dict
+        The table read from TOML.
+    allowed : iterable of str
+        Every key the table may hold (the required ones included or not).
+    required : iterable of str, optional
+        Keys the table must hold.
+    problems : list of str, optional
+        A list to append to (created if not given).
+    what : str, optional
+        What a key is called in the messages (``"key"``, ``"axis"``, ``"column"``).
+
+    Returns
+    -------
+    list of str
+        ``problems`` with one line per unknown key (``WHERE.KEY: unknown key; allowed ...``) and per missing one.
+    """
+    problems = [] if problems is None else problems
+    allowed = set(allowed) | set(required)
+    prefix = where if not where or where.endswith((" ", ":")) else f"{where}."
+    for key in sorted(set(table) - allowed, key=str):
+        problems.append(f"{prefix}{key}: unknown {what}; allowed {', '.join(sorted(allowed))}")
+    for key in [k for k in required if k not in table]:
+        problems.append(f"{prefix}{key}: missing; required")
+    return problems
+
 
 def check_value(name: str, value) -> np.ndarray:
-    """Return ``value`` as a float array, or raise ``ValueError`` naming ``name``, the value and the range."""
+    """Return ``value`` as a float array if every element is in the allowed range of parameter ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A parameter of :data:`RANGES`.
+    value : float or array_like
+        Its value(s).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``value`` as float64.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, the (first) value outside the range and the range.
+    """
     test, allowed = RANGES[name]
     try:
         x = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} = {value!r} is not a number; allowed: {allowed}") from None
+        raise ParameterError(name, value, f"not a number; allowed: {allowed}",
+                             f"{name} = {value!r} is not a number; allowed: {allowed}") from None
     # every allowed range is an interval, so the extremes decide (NaN propagates through min and max): two fast
     # reductions instead of a test of every value; the values are looked at one by one only to report a problem
     if x.size > 2 and np.all(test(np.array([x.min(), x.max()]))):
@@ -44,15 +171,36 @@ def check_value(name: str, value) -> np.ndarray:
         bad = x[~ok] if x.ndim else x
         first = float(np.ravel(bad)[0])
         if x.ndim == 0:
-            raise ValueError(f"{name} = {first!r} is outside the allowed range {allowed}")
-        raise ValueError(f"{name}: {int(np.count_nonzero(~ok))} of {x.size} values outside the allowed range "
-                         f"{allowed} (first: {first!r})")
+            raise ParameterError(name, first, f"outside the allowed range {allowed}",
+                                 f"{name} = {first!r} is outside the allowed range {allowed}")
+        count = f"{int(np.count_nonzero(~ok))} of {x.size} values outside the allowed range {allowed}"
+        raise ParameterError(name, first, f"{count} (first: {first!r})", f"{name}: {count} (first: {first!r})")
     return x
 
 
 def check_option(name: str, value):
-    """Raise ``ValueError`` unless ``value`` is one of the allowed choices of option ``name``."""
+    """Return ``value`` if it is one of the allowed choices of option ``name``.
+
+    Parameters
+    ----------
+    name : str
+        An option of :data:`OPTIONS` (``"dimension"``, ``"temperature"``).
+    value : object
+        Its value.
+
+    Returns
+    -------
+    object
+        ``value``.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not allowed (``True`` is never a dimension).
+    """
     allowed = OPTIONS[name]
     if isinstance(value, bool) or value not in allowed:
-        raise ValueError(f"{name} = {value!r} is not allowed; allowed: {', '.join(map(repr, allowed))}")
+        choices = ', '.join(map(repr, allowed))
+        raise ParameterError(name, value, f"not allowed; allowed: {choices}",
+                             f"{name} = {value!r} is not allowed; allowed: {choices}")
     return value

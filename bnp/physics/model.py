@@ -15,13 +15,50 @@ OUTPUTS = ("T_ratio", "Z_l", "Z_s", "chi_ll", "chi_ls", "chi_ss", "F_A", "F_T", 
            "F_net", "alpha", "beta", "T_bed", "u_rel", "rise_time", "regime", "mass_ratio", "density_ratio")
 
 
-def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=None,
-                    dimension=3, equipartition=False, drag_prefactor=dynamics.DRAG_PREFACTOR, Gamma=5.0,
-                    amplitude_ratio=0.01, bed_height=10.0):
-    """Evaluate every output of :data:`OUTPUTS` (exactly one of ``density_ratio``, ``mass_ratio``).
+def restitution_pairs(e, e_ll=None, e_ls=None, e_ss=None):
+    """The restitution coefficients of the three pairs: each is ``e`` unless given (Section II.B).
 
-    Inputs are assumed valid (``bnp.evaluate`` checks them). Returns a dict of float64 arrays of the broadcast
-    shape of all inputs.
+    Parameters
+    ----------
+    e : float or array_like
+        The common coefficient of restitution.
+    e_ll, e_ls, e_ss : float or array_like, optional
+        Coefficients of intruder-intruder, intruder-bed and bed-bed collisions; ``None`` means ``e``.
+
+    Returns
+    -------
+    tuple
+        ``(e_ll, e_ls, e_ss)``.
+    """
+    return (e if e_ll is None else e_ll, e if e_ls is None else e_ls, e if e_ss is None else e_ss)
+
+
+def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio=None, mass_ratio=None,
+                    dimension, equipartition, drag_prefactor, Gamma, amplitude_ratio, bed_height):
+    """Evaluate every output of :data:`OUTPUTS` at every point of broadcast arrays.
+
+    Sections II-V composed: eqs. (Gratio), (sforce1), (SegCrit), (temp_nd), (evol_nd), (vel1) and (rtime).
+    Inputs are assumed valid (:func:`bnp.evaluate` checks them and supplies the defaults).
+
+    Parameters
+    ----------
+    e_ll, e_ls, e_ss : array_like
+        Restitution coefficients of the three pairs.
+    phi, phi_ratio, size_ratio : array_like
+        Total volume fraction, phi_l/phi_s and r_l/r_s.
+    density_ratio, mass_ratio : array_like, optional
+        rho_l/rho_s or m_l/m_s: exactly one of them.
+    dimension : {2, 3}
+        Disks or spheres.
+    equipartition : bool
+        T_l = T_s instead of eq. (Gratio).
+    drag_prefactor, Gamma, amplitude_ratio, bed_height : array_like
+        The drag's prefactor of K_ls, the shaking strength, A/(2 r_l) and H/(2 r_l) (Section V).
+
+    Returns
+    -------
+    dict
+        Name -> float64 array of the broadcast shape of all inputs, for every name of :data:`OUTPUTS`.
     """
     d = dimension
     inputs = (e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio, mass_ratio, drag_prefactor, Gamma,

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import elementwise
 
+from .model import restitution_pairs
 from .mixture import compressibility_factors, contact_values, species_volume_fractions
 from .temperature import gratio_coefficients
 
@@ -97,9 +98,7 @@ def critical_size_ratio(e, phi, phi_ratio, dimension=3, e_ll=None, e_ls=None, e_
     precision. +inf where the window is still open at r_l/r_s = 1e6 (e = 1, equipartition: it never closes);
     NaN where no window exists at any size ratio >= 1.
     """
-    e_ll = e if e_ll is None else e_ll
-    e_ls = e if e_ls is None else e_ls
-    e_ss = e if e_ss is None else e_ss
+    e_ll, e_ls, e_ss = restitution_pairs(e, e_ll, e_ls, e_ss)
     args = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (e_ll, e_ls, e_ss, phi, phi_ratio)))
     shape = args[0].shape
     flat = [a.ravel() for a in args]

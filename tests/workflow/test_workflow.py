@@ -7,11 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from bnp.claims import PAPER, evaluate_claims, precision
+from bnp.analysis.claims import PAPER, evaluate_claims
+from bnp.analysis.tools import printed_precision as precision
 from bnp.cli import main
 from bnp.workflow import Runner, WorkflowError, load_workflow, run_workflow
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PAPER_WORKFLOW = ROOT / "workflows" / "reproduce-paper.toml"
 
 

@@ -14,10 +14,10 @@ import pytest
 import xarray as xr
 
 import bnp
-from bnp.grid import chunk_shape, study_dataset
-from bnp.query import query
-from bnp.spec import parse_spec
-from bnp.store import cube_files
+from bnp.cube.grid import chunk_shape, study_dataset
+from bnp.cube.query import query
+from bnp.cube.spec import parse_spec
+from bnp.cube.store import cube_files
 
 SPECS = {
     "window": """
@@ -98,7 +98,7 @@ def test_chunks_encoded_by_the_workers_are_an_ordinary_netcdf4_file(tmp_path, mo
 
     import netCDF4
 
-    from bnp import store
+    from bnp.cube import store
 
     spec = parse_spec(SPECS["phase"])           # 3 x 3 x 15 x 20 in chunks of about 100 points: edge chunks
     default, default_deflate = bnp.run_study(spec, store=tmp_path / "default"), store.DEFLATE
@@ -126,7 +126,7 @@ def test_a_variable_laid_out_otherwise_is_refused_before_any_chunk_is_written(tm
     clear line naming the variable, not a file of undecodable chunks."""
     import h5py
 
-    from bnp.store import _direct_targets
+    from bnp.cube.store import _direct_targets
 
     with h5py.File(tmp_path / "f.h5", "w") as h5:
         h5.create_dataset("F_net", shape=(8, 8), dtype="<f8", chunks=(4, 4), compression="gzip")   # no shuffle

@@ -11,18 +11,19 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import xarray as xr
 from scipy.optimize import elementwise
 
-from . import __version__
-from .grid import MODEL_ATTRS, cube_model_options
-from .physics import thresholds as exact
-from .physics.model import OUTPUTS, evaluate_arrays
-from .store import now_utc
-from .validation import check_option, check_value
-
-AXES = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio", "mass_ratio")
+from ..cube.store import open_cube
+from ..defaults import (AXES, MODEL_ATTRS, MODEL_DEFAULTS, RATIO_AXES, __version__, options_from_attrs)
+from ..physics import thresholds as exact
+from ..physics.model import OUTPUTS, evaluate_arrays, restitution_pairs
+from ..provenance import PAPER, now_utc
+from ..validation import ParameterError, check_option, check_value
 
 THRESHOLD_ATTRS = {
     "R_rho1": ("1", "lower threshold density ratio R_rho1 (rises below, sinks above)"),
@@ -39,16 +40,39 @@ def _attrs(name):
     return {"units": units, "long_name": long_name}
 
 
-def exact_thresholds(*, e, phi, phi_ratio, size_ratio, dimension=3, temperature="barrat-trizac",
-                     e_ll=None, e_ls=None, e_ss=None) -> xr.Dataset:
-    """R_rho1, R_rho2 and the mass ratios m_l/m_s at the thresholds, in closed form (NaN where absent).
+def exact_thresholds(*, e, phi, phi_ratio, size_ratio, dimension=MODEL_DEFAULTS["dimension"],
+                     temperature=MODEL_DEFAULTS["temperature"], e_ll=None, e_ls=None, e_ss=None) -> xr.Dataset:
+    """R_rho1, R_rho2 and the mass ratios m_l/m_s at the thresholds, in closed form.
 
-    Arguments broadcast like :func:`bnp.evaluate` (numbers, arrays, or DataArrays whose dims are kept).
+    At a threshold F = 0 fixes T_l/T_s = (m_l/m_s)(Z_s/Z_l), and eq. (Gratio) becomes a quadratic in m_l/m_s
+    (:func:`bnp.physics.thresholds.mass_ratio_thresholds`, Section IV).
+
+    Parameters
+    ----------
+    e, phi, phi_ratio, size_ratio : float or array_like or xarray.DataArray
+        As in :func:`bnp.evaluate`; they broadcast (DataArrays keep their dimensions).
+    dimension : {3, 2}, optional
+        3 spheres, 2 disks.
+    temperature : {"barrat-trizac", "equipartition"}, optional
+        T_l/T_s from eq. (Gratio), or T_l = T_s.
+    e_ll, e_ls, e_ss : float or array_like, optional
+        Pair restitution coefficients (default: ``e``).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``R_rho1`` (rises below, sinks above), ``R_rho2`` (sinks below, rises above), ``mass_ratio_1``,
+        ``mass_ratio_2``; NaN where a threshold does not exist.
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        For an input outside the model's domain.
     """
     check_option("dimension", dimension)
     check_option("temperature", temperature)
-    values = {"e_ll": e if e_ll is None else e_ll, "e_ls": e if e_ls is None else e_ls,
-              "e_ss": e if e_ss is None else e_ss, "phi": phi, "phi_ratio": phi_ratio, "size_ratio": size_ratio}
+    e_ll, e_ls, e_ss = restitution_pairs(e, e_ll, e_ls, e_ss)
+    values = {"e_ll": e_ll, "e_ls": e_ls, "e_ss": e_ss, "phi": phi, "phi_ratio": phi_ratio, "size_ratio": size_ratio}
     check_value("e", e)
     for name, v in values.items():
         check_value(name, v.values if isinstance(v, xr.DataArray) else v)
@@ -76,11 +100,29 @@ def exact_thresholds(*, e, phi, phi_ratio, size_ratio, dimension=3, temperature=
     return ds
 
 
-def critical_size_ratio(e, phi, phi_ratio, dimension=3, *, e_ll=None, e_ls=None, e_ss=None,
-                        temperature="barrat-trizac"):
-    """The size ratio above which the RBNP window closes (R_rho1 = R_rho2), for each (e, phi, phi_ratio).
+def critical_size_ratio(e, phi, phi_ratio, dimension=MODEL_DEFAULTS["dimension"], *, e_ll=None, e_ls=None,
+                        e_ss=None, temperature=MODEL_DEFAULTS["temperature"]):
+    """The size ratio above which the RBNP window closes (R_rho1 = R_rho2), to full precision.
 
-    NumPy arrays broadcast; +inf where the window never closes (e = 1, equipartition), NaN where no window exists.
+    The fold of the threshold quadratic of Section IV: its discriminant vanishes
+    (:func:`bnp.physics.thresholds.critical_size_ratio`).
+
+    Parameters
+    ----------
+    e, phi, phi_ratio : float or array_like
+        As in :func:`bnp.evaluate`; NumPy arrays broadcast.
+    dimension : {3, 2}, optional
+        3 spheres, 2 disks.
+    e_ll, e_ls, e_ss : float or array_like, optional
+        Pair restitution coefficients (default: ``e``).
+    temperature : {"barrat-trizac", "equipartition"}, optional
+        T_l/T_s from eq. (Gratio), or T_l = T_s.
+
+    Returns
+    -------
+    numpy.ndarray
+        r_l/r_s of the fold [1]; +inf where the window never closes (e = 1, equipartition), NaN where no window
+        exists at any size ratio >= 1.
     """
     check_option("dimension", dimension)
     check_option("temperature", temperature)
@@ -91,7 +133,7 @@ def critical_size_ratio(e, phi, phi_ratio, dimension=3, *, e_ll=None, e_ls=None,
 
 
 def _model_of(cube: xr.Dataset) -> dict:
-    m = cube_model_options(cube.attrs)
+    m = options_from_attrs(cube.attrs)
     m["equipartition"] = m.pop("temperature") == "equipartition"
     return m
 
@@ -142,32 +184,51 @@ def _crossings_in_batches(data: xr.DataArray, n_along: int, level: float):
 
 
 def thresholds(cube, along: str = "density_ratio", var: str = "F_net", level: float = 0.0, store=None) -> xr.Dataset:
-    """Every crossing of ``cube[var]`` through ``level`` along the axis ``along``, refined with the model.
+    """Every crossing of a cube's variable through a level along one axis, each refined with the model.
 
-    ``cube``: a Dataset written by ``bnp run``, or its path or study name. Returns a Dataset over the cube's other
-    dimensions with ``threshold`` (the axis values of the crossings, dimension ``crossing``, NaN-padded), ``direction`` (+1 where ``var``
-    increases through ``level``, -1 where it decreases), ``n_crossings``, and for F_net along a density or mass
-    ratio axis ``R_rho1``, ``R_rho2``, ``mass_ratio_1``, ``mass_ratio_2`` (NaN where absent).
+    Sign changes on the grid (read in bounded memory, :data:`BATCH_VALUES` at a time), each refined to round-off
+    with the model itself (``scipy.optimize.elementwise.find_root`` on all crossings at once), so the answer does
+    not depend on the grid spacing.
 
+    Parameters
+    ----------
+    cube : xarray.Dataset or str or path-like
+        A cube written by ``bnp run``, or its path or study name.
+    along : str, optional
+        The axis to search along (a dimension of the cube).
+    var : str, optional
+        The model variable whose crossings are found.
+    level : float, optional
+        The level crossed (e.g. 1 for ``T_ratio``).
+    store : str or path-like, optional
+        The store in which a study name is looked up.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over the cube's other dimensions: ``threshold`` (the axis values of the crossings, dimension
+        ``crossing``, NaN-padded), ``direction`` (+1 where ``var`` increases through ``level``, -1 where it
+        decreases), ``n_crossings``; for F_net through 0 along a density or mass ratio also ``R_rho1``,
+        ``R_rho2``, ``mass_ratio_1``, ``mass_ratio_2`` (NaN where absent).
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        For ``along`` (not an axis, or one value only) or ``var`` (not a model variable of the cube).
+
+    Notes
+    -----
     A grid value where ``var`` equals ``level`` exactly is a crossing if the sign differs on its two sides; a
     touch without a sign change is not. Crossings closer than the grid spacing (both inside one cell) are missed:
     refine the grid, or use :func:`exact_thresholds` where it applies.
     """
-    from .store import open_cube
-
     if not isinstance(cube, xr.Dataset):
         cube = open_cube(cube, store)
-    if along not in cube.dims:
-        raise ValueError(f"--along {along}: not an axis of the cube; allowed {', '.join(cube.dims)}")
-    if var not in OUTPUTS or var not in cube.data_vars:
-        allowed = [v for v in cube.data_vars if v in OUTPUTS]
-        raise ValueError(f"--var {var}: not a model variable of the cube; allowed {', '.join(allowed)}")
+    _check_search(cube, along, var)
     model = _model_of(cube)
     data = cube[var].transpose(..., along)
     others = data.dims[:-1]
     x = cube[along].values.astype(float)
-    if x.size < 2:
-        raise ValueError(f"--along {along}: one grid value only; a crossing needs at least two")
     if x[0] > x[-1]:
         data, x = data.isel({along: slice(None, None, -1)}), x[::-1]
     found, direction = _crossings_in_batches(data, x.size, level)
@@ -185,41 +246,65 @@ def thresholds(cube, along: str = "density_ratio", var: str = "F_net", level: fl
     dirs = np.zeros((lines, width))
     table[line, slot] = root
     dirs[line, slot] = direction
+    out = _crossings_dataset(cube, others, along, var, level, table, dirs, counts)
+    if var == "F_net" and level == 0.0 and along in RATIO_AXES:
+        _name_thresholds(out, cube, others, along, table, dirs, model["dimension"])
+    return out
 
-    shape = tuple(data.sizes[d] for d in others)
+
+def _check_search(cube, along, var):
+    if along not in cube.dims:
+        raise ParameterError("along", along, f"not an axis of the cube; allowed {', '.join(cube.dims)}")
+    if var not in OUTPUTS or var not in cube.data_vars:
+        allowed = [v for v in cube.data_vars if v in OUTPUTS]
+        raise ParameterError("var", var, f"not a model variable of the cube; allowed {', '.join(allowed)}")
+    if cube.sizes[along] < 2:
+        raise ParameterError("along", along, "one grid value only; a crossing needs at least two")
+
+
+def _crossings_dataset(cube, others, along, var, level, table, dirs, counts) -> xr.Dataset:
+    """The crossings as a Dataset over the cube's other dimensions, with units and provenance."""
+    shape = tuple(cube.sizes[d] for d in others)
+    width = table.shape[1]
     coords = {d: cube[d] for d in others}
     coords.update({c: cube[c] for c in cube.coords if cube[c].ndim == 0})
     out = xr.Dataset(coords=coords)
     out["threshold"] = (others + ("crossing",), table.reshape(shape + (width,)),
-                       {"units": cube[along].attrs.get("units", "1"),
-                        "long_name": f"{cube[along].attrs.get('long_name', along)} where {var} = {level:g}"})
+                        {"units": cube[along].attrs.get("units", "1"),
+                         "long_name": f"{cube[along].attrs.get('long_name', along)} where {var} = {level:g}"})
     out["direction"] = (others + ("crossing",), dirs.reshape(shape + (width,)),
                         {"units": "1", "long_name": f"direction of {var} through {level:g} (+1 increasing)"})
     out["n_crossings"] = (others, counts.reshape(shape), _attrs("n_crossings"))
-    if var == "F_net" and level == 0.0 and along in ("density_ratio", "mass_ratio"):
-        def first(d):
-            hit = dirs == d
-            return np.where(hit.any(axis=1), table[np.arange(lines), np.argmax(hit, axis=1)], np.nan).reshape(shape)
-
-        Rd = cube["size_ratio"] ** model["dimension"]         # m_l/m_s = (rho_l/rho_s) R^d
-        lower, upper = (xr.DataArray(first(d), dims=others, coords={o: cube[o] for o in others}) for d in (-1, 1))
-        if along == "density_ratio":
-            out["R_rho1"], out["R_rho2"] = lower, upper
-            out["mass_ratio_1"], out["mass_ratio_2"] = lower * Rd, upper * Rd
-        else:
-            out["mass_ratio_1"], out["mass_ratio_2"] = lower, upper
-            out["R_rho1"], out["R_rho2"] = lower / Rd, upper / Rd
-        for n in ("R_rho1", "R_rho2", "mass_ratio_1", "mass_ratio_2"):
-            out[n].attrs = _attrs(n)
     out.attrs = {
         "title": f"crossings of {var} = {level:g} along {along}: {cube.attrs.get('title', '')}",
         "Conventions": "CF-1.10", "source_cube_hash": cube.attrs.get("spec_hash", ""),
         "source_study": cube.attrs.get("study", ""), "along": along, "var": var, "level": level,
         "method": "sign changes on the grid, each refined with the model by scipy.optimize.elementwise.find_root",
-        "bnp_version": __version__, "created": now_utc(),
+        "references": PAPER, "bnp_version": __version__, "created": now_utc(),
         **{k: cube.attrs[k] for k in MODEL_ATTRS if k in cube.attrs},
     }
     return out
+
+
+def _name_thresholds(out, cube, others, along, table, dirs, dimension):
+    """R_rho1 (the first crossing where F_net falls) and R_rho2 (the first where it rises), and their masses."""
+    lines = table.shape[0]
+    shape = tuple(cube.sizes[d] for d in others)
+
+    def first(d):
+        hit = dirs == d
+        return np.where(hit.any(axis=1), table[np.arange(lines), np.argmax(hit, axis=1)], np.nan).reshape(shape)
+
+    Rd = cube["size_ratio"] ** dimension                        # m_l/m_s = (rho_l/rho_s) R^d
+    lower, upper = (xr.DataArray(first(d), dims=others, coords={o: cube[o] for o in others}) for d in (-1, 1))
+    if along == "density_ratio":
+        out["R_rho1"], out["R_rho2"] = lower, upper
+        out["mass_ratio_1"], out["mass_ratio_2"] = lower * Rd, upper * Rd
+    else:
+        out["mass_ratio_1"], out["mass_ratio_2"] = lower, upper
+        out["R_rho1"], out["R_rho2"] = lower / Rd, upper / Rd
+    for n in ("R_rho1", "R_rho2", "mass_ratio_1", "mass_ratio_2"):
+        out[n].attrs = _attrs(n)
 
 
 def _ratio_axis(cube) -> str:
@@ -230,16 +315,16 @@ def _refine(cube, others, along, var, level, model, lines, lo, hi):
     """Roots of the model's ``var`` - ``level`` in (lo, hi) along ``along``, for the given lines, all at once."""
     shape = tuple(cube.sizes[d] for d in others)
     idx = np.unravel_index(lines, shape) if shape else ()
-    names = [n for n in ("e", "phi", "phi_ratio", "size_ratio", _ratio_axis(cube)) if n != along]
+    names = [n for n in AXES if n not in RATIO_AXES or n == _ratio_axis(cube)]
+    names = [n for n in names if n != along]
     fixed = [cube[n].values[idx[others.index(n)]] if n in others else np.full(lines.size, float(cube[n]))
              for n in names]
 
     def f(xv, *vals):
         kw = dict(zip(names, vals))
         kw[along] = xv
-        e = kw.pop("e")
-        for k in ("e_ll", "e_ls", "e_ss"):
-            kw[k] = e if model[k] is None else model[k]
+        kw["e_ll"], kw["e_ls"], kw["e_ss"] = restitution_pairs(kw.pop("e"), model["e_ll"], model["e_ls"],
+                                                               model["e_ss"])
         out = evaluate_arrays(**kw, dimension=model["dimension"], equipartition=model["equipartition"],
                               drag_prefactor=model["drag_prefactor"], Gamma=model["Gamma"],
                               amplitude_ratio=model["amplitude_ratio"], bed_height=model["bed_height"])
@@ -250,19 +335,42 @@ def _refine(cube, others, along, var, level, model, lines, lo, hi):
 
 
 def thresholds_path(cube_path, along: str, var: str, level: float = 0.0):
-    """Where the thresholds of a stored cube are written: beside it, named after it and the extraction."""
-    from pathlib import Path
+    """Where the thresholds of a stored cube are written: beside it, named after it and the extraction.
 
+    Parameters
+    ----------
+    cube_path : str or path-like
+        The cube.
+    along, var : str
+        The axis searched and the variable.
+    level : float, optional
+        The level crossed.
+
+    Returns
+    -------
+    pathlib.Path
+        ``NAME-HASH.thresholds-ALONG-VAR[-LEVEL].nc`` beside the cube.
+    """
     p = Path(cube_path)
     tag = f"{along}-{var}" + (f"-{level:g}" if level else "")
     return p.with_name(f"{p.stem}.thresholds-{tag}.nc")
 
 
 def write_thresholds(ds: xr.Dataset, path):
-    """Write a thresholds Dataset atomically (temporary file, then rename); returns the path."""
-    import os
-    from pathlib import Path
+    """Write a thresholds Dataset atomically (a temporary file, then a rename).
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`thresholds`.
+    path : str or path-like
+        The file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
     try:

@@ -11,7 +11,7 @@ from scipy.optimize import brentq
 import bnp
 from bnp.physics.mixture import compressibility_factors, contact_values, species_volume_fractions
 from bnp.physics.thresholds import threshold_quadratic
-from bnp.spec import parse_spec
+from bnp.cube.spec import parse_spec
 
 TRACER = dict(phi=0.5, phi_ratio=1e-8)
 
@@ -130,7 +130,7 @@ def test_extraction_from_a_cube_agrees_with_the_closed_form_to_1e_9(cubes):
 def test_searching_a_cube_in_batches_gives_what_one_batch_gives(cubes, monkeypatch, along):
     """A big cube is read in batches along its first other dimension and its crossings are refined in batches; the
     smallest batches and one batch find the same crossings, in the same order, with the same refined values."""
-    thr = importlib.import_module("bnp.thresholds")        # (bnp.thresholds is also the function's name)
+    thr = importlib.import_module("bnp.analysis.thresholds")        # (bnp.thresholds is also the function's name)
 
     coarse, _ = cubes
     whole = bnp.thresholds(coarse, along=along)

@@ -9,10 +9,10 @@ import xarray as xr
 import bnp
 
 from bnp.cli import main
-from bnp.compare import compare, parse_assumptions, summary
-from bnp.observations import TableError, load_table
+from bnp.analysis.compare import compare, parse_assumptions, summary
+from bnp.analysis.observations import TableError, load_table
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TRACER = {"e": [0.95], "phi": [0.5], "phi_ratio": [1e-8]}
 
 
@@ -104,7 +104,7 @@ def test_temperature_features(tmp_path):
 
 def test_assumptions_are_never_silent_and_sweeps_say_where_a_verdict_holds(tmp_path):
     t = table(tmp_path, "regime", REGIME, ["w,2.5,2.5,1.0,1.0,sinks,qualitative,x", "n,,,1,1,sinks,qualitative,x"])
-    with pytest.raises(ValueError, match="--assume e"):
+    with pytest.raises(ValueError, match="assume=.e."):
         compare(t, {"phi": [0.5], "phi_ratio": [1e-8]})
     results = compare(t, {"e": [0.9, 0.95, 1.0], "phi": [0.5], "phi_ratio": [1e-8]})
     w = [r for r in results if r["id"] == "w"]

@@ -3,46 +3,62 @@
 from __future__ import annotations
 
 import functools
-import importlib.metadata
 import json
 import sys
 from importlib import resources
 from pathlib import Path
 
-from . import MODEL_VERSION, __version__
+from ..defaults import MODEL_VERSION, __version__, options_to_attrs
+from ..provenance import PAPER, now_utc, versions
 from .grid import evaluate_block, study_dataset
 from .spec import Spec, load_spec, parse_spec
-from .store import cube_lock, now_utc, store_dir, write_cube
+from .store import cube_lock, store_dir, write_cube
 
-PAPER = ("M. Alam, L. Trujillo and H. J. Herrmann, Hydrodynamic theory for reverse Brazil nut segregation and "
-         "the non-monotonic ascension dynamics, J. Stat. Phys. 124, 587-623 (2006)")
 DEFAULT_STUDY = "default-study.toml"
 
 
 def default_spec() -> Spec:
-    """The embedded default study (the reverse-buoyancy window of Fig. 4, for three e)."""
+    """The embedded default study: the reverse-buoyancy window of Fig. 4, for three e.
+
+    Returns
+    -------
+    Spec
+    """
     text = resources.files("bnp").joinpath("data", DEFAULT_STUDY).read_text(encoding="utf-8")
     return parse_spec(text, f"<embedded {DEFAULT_STUDY}>")
 
 
 def as_spec(spec) -> Spec:
+    """A spec object from a spec or a path.
+
+    Parameters
+    ----------
+    spec : Spec or str or path-like
+        A spec, or the path of a spec file.
+
+    Returns
+    -------
+    Spec
+    """
     if isinstance(spec, Spec):
         return spec
     return load_spec(spec)
 
 
-def versions() -> dict[str, str]:
-    out = {}
-    for pkg in ("numpy", "scipy", "xarray", "dask", "distributed", "netCDF4", "h5py", "isal"):
-        try:
-            out[pkg] = importlib.metadata.version(pkg)
-        except importlib.metadata.PackageNotFoundError:
-            out[pkg] = "absent"
-    return out
-
-
 def provenance(spec: Spec) -> dict:
-    """Global attributes of a cube: what it is, where it comes from, with what it was made."""
+    """The global attributes of a study's cube: what it is, where it comes from, with what it was made.
+
+    Parameters
+    ----------
+    spec : Spec
+        The study.
+
+    Returns
+    -------
+    dict
+        CF ``title``, ``Conventions``, ``source``, ``references``, ``history``; the spec's text, normalised form
+        and hash; the model options (:func:`bnp.defaults.options_to_attrs`); the versions of what made it.
+    """
     created = now_utc()
     attrs = {
         "title": spec.title,
@@ -60,27 +76,53 @@ def provenance(spec: Spec) -> dict:
         "bnp_version": __version__,
         "model_version": MODEL_VERSION,
         "ratio_axis": spec.ratio_axis,
-        "dimension": spec.model["dimension"],
-        "temperature": spec.model["temperature"],
-        "drag_prefactor": spec.model["drag_prefactor"],
-        **spec.shaking,
-        **{k: ("e" if v is None else v) for k, v in spec.model.items() if k.startswith("e_")},
+        **options_to_attrs(spec.model_options()),
+        "frequency": spec.shaking["frequency"],
     }
     attrs.update({f"version_{k}": v for k, v in versions().items()})
     return attrs
 
 
 def cube_path(spec, store=None) -> Path:
+    """Where a study's cube is (or will be) in the store.
+
+    Parameters
+    ----------
+    spec : Spec or str or path-like
+        The study.
+    store : str or path-like, optional
+        The store folder (:func:`bnp.cube.store.store_dir`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``STORE/NAME-HASH.nc``.
+    """
     return store_dir(store) / as_spec(spec).filename
 
 
 def run_study(spec, store=None, scheduler=None, force=False, *, progress=None, log=None) -> Path:
-    """Compute a study into the store and return the cube's path; an existing cube of the same spec hash is
-    reused (say ``force=True`` to recompute).
+    """Compute a study into the store; an existing cube of the same spec hash is reused.
 
-    ``spec``: a :class:`~bnp.spec.Spec` or a path. ``scheduler``: None (local threads), a ``tcp://`` address of a
-    dask.distributed scheduler, or a ``distributed.Client``. ``progress``: show a progress bar (default: when
-    stderr is a terminal). ``log``: a callable for one-line messages (default: none).
+    Parameters
+    ----------
+    spec : Spec or str or path-like
+        The study, or the path of its spec file.
+    store : str or path-like, optional
+        The store folder (:func:`bnp.cube.store.store_dir`).
+    scheduler : None or str or distributed.Client, optional
+        None (local threads), a ``tcp://`` address of a dask.distributed scheduler, or a client.
+    force : bool, optional
+        Recompute even if the cube exists.
+    progress : bool, optional
+        Show a progress bar (default: when stderr is a terminal).
+    log : callable, optional
+        Receives one-line messages (default: none).
+
+    Returns
+    -------
+    pathlib.Path
+        The cube's path.
     """
     spec = as_spec(spec)
     path = cube_path(spec, store)

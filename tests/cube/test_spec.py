@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bnp.spec import SpecError, load_spec, parse_spec
+from bnp.cube.spec import SpecError, load_spec, parse_spec
 
 MINIMAL = """
 name = "mini"

@@ -13,20 +13,39 @@ one decade from its bound; ranges are sampled at 9 log-spaced values per axis.
 from __future__ import annotations
 
 import itertools
-import math
+from pathlib import Path
 
 import numpy as np
 
-from . import evaluate
+from ..model import evaluate
+from ..validation import ParameterError
 from .observations import Table, load_table
 from .thresholds import exact_thresholds
+from .tools import interior_peak, printed_precision
 
 ASSUMABLE = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio")
 SAMPLES = 9
 
 
 def parse_assumptions(items) -> dict[str, list[float]]:
-    """``["e=0.9,0.95,phi=0.5"]`` -> ``{"e": [0.9, 0.95], "phi": [0.5]}`` (a token with ``=`` starts a name)."""
+    """Assumed values written as ``NAME=V[,V...][,NAME=V...]``.
+
+    Parameters
+    ----------
+    items : list of str
+        E.g. ``["e=0.9,0.95,phi=0.5"]``: a token with ``=`` starts a name, the others add values to it.
+
+    Returns
+    -------
+    dict
+        E.g. ``{"e": [0.9, 0.95], "phi": [0.5]}``.
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        For parameter ``assume``: a name not in :data:`ASSUMABLE`, a value without a name, a value that is not a
+        number.
+    """
     out: dict[str, list[float]] = {}
     name = None
     for item in items or []:
@@ -38,14 +57,14 @@ def parse_assumptions(items) -> dict[str, list[float]]:
                 name, _, token = token.partition("=")
                 name = name.strip()
                 if name not in ASSUMABLE:
-                    raise ValueError(f"--assume {name}: allowed {', '.join(ASSUMABLE)}")
+                    raise ParameterError("assume", name, f"allowed {', '.join(ASSUMABLE)}")
                 out[name] = []
             if name is None:
-                raise ValueError(f"--assume {token!r}: allowed NAME=VALUE[,VALUE...], e.g. e=0.9,0.95,phi=0.5")
+                raise ParameterError("assume", token, "allowed NAME=VALUE[,VALUE...], e.g. e=0.9,0.95,phi=0.5")
             try:
                 out[name].append(float(token))
             except ValueError:
-                raise ValueError(f"--assume {name}={token}: {token!r} is not a number") from None
+                raise ParameterError("assume", f"{name}={token}", f"{token!r} is not a number") from None
     return out
 
 
@@ -64,11 +83,6 @@ def _axis(row, axis, assumed, notes):
         hi = lo * 10.0
         notes.append(f"{axis} up to {hi:g} (open above)")
     return np.geomspace(lo, hi, SAMPLES) if hi > lo else np.array([lo])
-
-
-def _precision(text):
-    digits = text.split(".")[1] if "." in text else ""
-    return 0.5 * 10.0 ** -len(digits)
 
 
 def _model(sizes, densities, p, **kw):
@@ -98,21 +112,11 @@ def _threshold(row, p, sizes, densities):
     if np.all(np.isnan(t)):
         return "disagrees", f"no {name} at these size ratios (the model has no such transition)", None, None
     lo, hi = float(np.nanmin(t)), float(np.nanmax(t))
-    tol = _precision(row["value_text"])
+    tol = printed_precision(row["value_text"])
     ok = lo - tol <= row["value"] <= hi + tol
     predicted = f"{name} = {lo:.3g}" + (f" to {hi:.3g}" if hi > lo else "")
     mid = 0.5 * (lo + hi)
     return ("agrees" if ok else "disagrees"), predicted, mid, (mid - row["value"]) / row["value"]
-
-
-def interior_peak(tau_line, x):
-    """(position, height) of the maximum of a rise-time curve where it is finite, or None if the maximum is at
-    an end of the curve (no interior peak). Sinking points are passed as NaN."""
-    finite = np.isfinite(tau_line)
-    if finite.sum() < 3:
-        return None
-    k = int(np.argmax(np.where(finite, tau_line, -np.inf)))
-    return (float(x[k]), float(tau_line[k])) if 0 < k < len(x) - 1 else None
 
 
 def _rise_time(row, p, sizes, densities):
@@ -146,7 +150,7 @@ def _rise_time(row, p, sizes, densities):
             (" x bulk density" if scale != 1 else " x rho_s")
         if row.get("value") is None:
             return "agrees", predicted, None, None
-        tol = _precision(row["value_text"])
+        tol = printed_precision(row["value_text"])
         ok = min(rel) - tol <= row["value"] <= max(rel) + tol
         mid = float(np.mean(rel))
         return ("agrees" if ok else "disagrees"), predicted, mid, (mid - row["value"]) / row["value"]
@@ -170,12 +174,33 @@ CHECKS = {"regime": _regime, "threshold": _threshold, "rise_time": _rise_time, "
 
 
 def compare(table, assume: dict | None = None) -> list[dict]:
-    """One result per observation and combination of assumed values (see the module docstring)."""
+    """Each observation of a table against the model, for every combination of assumed values.
+
+    Parameters
+    ----------
+    table : Table or str or path-like
+        An observation table (:func:`bnp.analysis.observations.load_table`).
+    assume : dict, optional
+        Name -> value or list of values, for e, phi, phi_ratio the table does not give, and size_ratio or
+        density_ratio where the source gives none (see the module docstring); every combination is compared.
+
+    Returns
+    -------
+    list of dict
+        One result per row and combination: the conditions, observed and predicted text, values where they are
+        numbers, the relative difference and the verdict (``agrees``, ``partly``, ``disagrees``,
+        ``not comparable``) with a detail.
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        For parameter ``assume``, naming every quantity that is neither in the table nor assumed.
+    """
     table = table if isinstance(table, Table) else load_table(table)
     assume = {k: list(np.atleast_1d(v)) for k, v in (assume or {}).items()}
     for name in ("e", "phi", "phi_ratio"):
         if name not in assume and any(r.get(name) is None for r in table.rows):
-            raise ValueError(f"--assume {name}: {table.path} does not give {name}; assume it (a list sweeps it)")
+            raise ParameterError("assume", name, f"{table.path} does not give {name}; assume it (a list sweeps it)")
     names = [n for n in ("e", "phi", "phi_ratio") if n in assume]
     extra = {k: v for k, v in assume.items() if k in ("size_ratio", "density_ratio")}
     extra_names = list(extra)
@@ -226,8 +251,18 @@ def _observed_text(kind, row):
 
 
 def summary(results) -> str:
-    """Per observation: how often it agrees over the assumptions, and where; per table, a confusion table for
-    regimes and the predicted against observed values for thresholds."""
+    """A text summary of a comparison.
+
+    Parameters
+    ----------
+    results : list of dict
+        From :func:`compare`.
+
+    Returns
+    -------
+    str
+        Per observation, how often it agrees over the assumptions and where; for regimes a confusion table.
+    """
     lines = []
     by_id: dict[str, list[dict]] = {}
     for r in results:
@@ -260,15 +295,38 @@ def summary(results) -> str:
 
 
 def to_frame(results):
+    """A comparison as a table.
+
+    Parameters
+    ----------
+    results : list of dict
+        From :func:`compare`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per result.
+    """
     import pandas as pd
 
     return pd.DataFrame(results)
 
 
 def write(results, path):
-    """The comparison as CSV (``.csv``) or netCDF (``.nc``: one variable per column along ``row``)."""
-    from pathlib import Path
+    """Write a comparison.
 
+    Parameters
+    ----------
+    results : list of dict
+        From :func:`compare`.
+    path : str or path-like
+        ``.csv``, or ``.nc`` (netCDF: one variable per column along ``row``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     df = to_frame(results)
     if path.suffix == ".nc":
@@ -276,55 +334,3 @@ def write(results, path):
     else:
         df.to_csv(path, index=False)
     return path
-
-
-def plot(results, table, path, assume):
-    """Observations (ranges as boxes, thresholds as points) on the model's R_rho1/R_rho2 curves over r_l/r_s."""
-    from . import plots
-
-    hv = plots._hv()
-    table = table if isinstance(table, Table) else load_table(table)
-    e = assume.get("e", [0.95])[0]
-    phi = assume.get("phi", [0.5])[0]
-    q = assume.get("phi_ratio", [1e-8])[0]
-    sizes = np.geomspace(1.0, 100.0, 300)
-    t = exact_thresholds(e=e, phi=phi, phi_ratio=q, size_ratio=sizes)
-    xdim, ydim = hv.Dimension("size_ratio", label="size ratio r_l/r_s"), hv.Dimension("rho", label="density ratio rho_l/rho_s")
-    elements = [plots.opts(hv.Curve((sizes, t[n].values), xdim, ydim, label=f"model {n} (e={e:g}, phi={phi:g})"),
-                           color=c) for n, c in (("R_rho1", "#1f77b4"), ("R_rho2", "#d62728"))]
-    for row in table.rows:
-        s0, s1 = row.get("size_ratio_min"), row.get("size_ratio_max")
-        if s0 is None and s1 is None:
-            continue
-        s0, s1 = s0 or s1 / 10, s1 or s0 * 10
-        if table.kind == "threshold":
-            elements.append(hv.Scatter(([math.sqrt(s0 * s1)], [row["value"]]), xdim, ydim, label=row["id"])
-                            .opts(marker="o", backend="matplotlib").opts(size=10, backend="bokeh"))
-        else:
-            d0, d1 = row.get("density_ratio_min") or 1e-2, row.get("density_ratio_max") or 1e2
-            elements.append(plots.opts(hv.Curve(([s0, s1, s1, s0, s0], [d0, d0, d1, d1, d0]), xdim, ydim,
-                                                label=f"{row['id']} ({row.get('observed', row.get('feature'))})"),
-                                       linestyle="dashed"))
-    obj = plots._style(hv.Overlay(elements).relabel(table.title), logx=True, logy=True, legend="right")
-    return plots.save(plots.layout([obj]), path)
-
-
-def workflow_step(runner, step):
-    """The workflow step ``compare``: data (a table, relative to the workflow file) and assume (a table of lists)."""
-    from .workflow import _code, _key
-
-    o = step.options
-    data = runner.wf.path.parent / o["data"]
-    assume = {k: list(np.atleast_1d(v)) for k, v in o.get("assume", {}).items()}
-    key = _key("compare", o, data.read_text(), data.with_suffix(".toml").read_text(), _code("compare", "observations"))
-    out = runner.out / "compare" / f"{step.id}.csv"
-    text = runner.out / "compare" / f"{step.id}.txt"
-    skipped = runner._fresh(step, key)
-    if not skipped:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        results = compare(data, assume)
-        write(results, out)
-        table = load_table(data)
-        text.write_text(f"{table.title}\n{table.source.get('citation', '')}\n\n{summary(results)}\n")
-    runner.products[step.id] = text.read_text()
-    runner._done(step, key, [out, text], skipped)

@@ -16,15 +16,30 @@ import dask.array as da
 import numpy as np
 import xarray as xr
 
-from .model import evaluate
-from .physics.forces import density_ratio_from_mass, mass_ratio_from_density
+from ..defaults import RATIO_AXES
+from ..model import evaluate
+from ..physics.forces import density_ratio_from_mass, mass_ratio_from_density
+from ..variables import attrs_for
 from .spec import Spec
-from .variables import attrs_for
 
 
 def chunk_shape(shape: tuple[int, ...], points: int, fixed: dict[int, int] | None = None) -> tuple[int, ...]:
-    """A chunk of at most ``points`` points, as even as the shape allows (halving the longest side until it fits);
-    ``fixed`` sets the chunk length of some axes (by position) as the user asked."""
+    """A chunk of at most ``points`` points, as even as the shape allows (halving the longest side until it fits).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The grid's shape.
+    points : int
+        The most points a chunk may hold.
+    fixed : dict, optional
+        Axis position -> chunk length, for the axes whose length the user chose.
+
+    Returns
+    -------
+    tuple of int
+        The chunk's length along each axis.
+    """
     fixed = fixed or {}
     chunk = [min(fixed.get(i, n), n) for i, n in enumerate(shape)]
     free = [i for i in range(len(shape)) if i not in fixed]
@@ -35,13 +50,35 @@ def chunk_shape(shape: tuple[int, ...], points: int, fixed: dict[int, int] | Non
 
 
 def study_chunks(spec: Spec) -> tuple[int, ...]:
-    """Chunk lengths along ``spec.dims`` (also the netCDF chunking of the stored cube)."""
+    """The chunk lengths of a study's cube (dask blocks and netCDF chunks alike).
+
+    Parameters
+    ----------
+    spec : Spec
+        The study.
+
+    Returns
+    -------
+    tuple of int
+        Along ``spec.dims``.
+    """
     fixed = {spec.dims.index(k): v for k, v in spec.output["chunks"].items() if k in spec.dims}
     return chunk_shape(spec.shape, spec.output["chunk_points"], fixed)
 
 
 def coordinates(spec: Spec) -> dict[str, xr.DataArray]:
-    """Index coordinates (1-D) for the spec's axes and 0-d coordinates for its single-valued ones."""
+    """The coordinates of a study's cube.
+
+    Parameters
+    ----------
+    spec : Spec
+        The study.
+
+    Returns
+    -------
+    dict
+        Axis name -> DataArray: 1-D index coordinates for the axes, 0-d ones for the single values.
+    """
     out = {}
     for axis in spec.axes:
         if axis.scalar:
@@ -52,7 +89,20 @@ def coordinates(spec: Spec) -> dict[str, xr.DataArray]:
 
 
 def derived_ratio(spec: Spec, coords: dict[str, xr.DataArray]) -> tuple[str, xr.DataArray]:
-    """The ratio that is not an axis (mass_ratio for a density_ratio axis and vice versa), over the dims it needs."""
+    """The ratio that is not an axis: mass_ratio for a density_ratio axis and vice versa.
+
+    Parameters
+    ----------
+    spec : Spec
+        The study.
+    coords : dict
+        Its coordinates (:func:`coordinates`).
+
+    Returns
+    -------
+    tuple
+        ``(name, DataArray)`` over the dimensions it depends on, with units and long name.
+    """
     d = spec.model["dimension"]
     size = coords["size_ratio"]
     if spec.ratio_axis == "density_ratio":
@@ -63,7 +113,18 @@ def derived_ratio(spec: Spec, coords: dict[str, xr.DataArray]) -> tuple[str, xr.
 
 
 def study_dataset(spec: Spec) -> xr.Dataset:
-    """The study's cube as a lazy Dataset: dims in the canonical axis order, chunked by :func:`study_chunks`."""
+    """A study's cube as a lazy, dask-backed Dataset; nothing is computed until values are asked for.
+
+    Parameters
+    ----------
+    spec : Spec
+        The study (:func:`bnp.load_spec`).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions in the canonical axis order, chunked by :func:`study_chunks`, with every coordinate's units.
+    """
     coords = coordinates(spec)
     chunks = dict(zip(spec.dims, study_chunks(spec)))
     args = {}
@@ -76,8 +137,8 @@ def study_dataset(spec: Spec) -> xr.Dataset:
     with warnings.catch_warnings():
         # dask notes that broadcasting 1-D chunked axes multiplies chunks: that outer product is the point here
         warnings.simplefilter("ignore", da.PerformanceWarning)
-        ds = evaluate(**args, **_model_options(spec))
-    keep = [v for v in spec.variables if v not in ("mass_ratio", "density_ratio")]
+        ds = evaluate(**args, **spec.model_options())
+    keep = [v for v in spec.variables if v not in RATIO_AXES]
     ds = ds[keep]
     if spec.dims:
         ds = ds.transpose(*spec.dims)
@@ -90,37 +151,42 @@ def study_dataset(spec: Spec) -> xr.Dataset:
 
 
 def block_slices(chunks: tuple[tuple[int, ...], ...]):
-    """Every block of a chunked array as (block index, tuple of slices), in C order."""
+    """Every block of a chunked array, in C order.
+
+    Parameters
+    ----------
+    chunks : tuple of tuple of int
+        Dask-style chunks (the block lengths along each axis).
+
+    Yields
+    ------
+    tuple
+        ``(block index, tuple of slices)``.
+    """
     offsets = [np.concatenate([[0], np.cumsum(c)]) for c in chunks]
     for idx in np.ndindex(*(len(c) for c in chunks)):
         yield idx, tuple(slice(int(o[i]), int(o[i + 1])) for o, i in zip(offsets, idx))
 
 
-#: the model options every cube records in its attributes (bnp.study.provenance writes them)
-MODEL_ATTRS = ("dimension", "temperature", "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")
-
-
-def cube_model_options(attrs) -> dict:
-    """The ``bnp.evaluate`` options a cube was computed with, from its attributes (written by ``bnp run``)."""
-    missing = [k for k in MODEL_ATTRS if k not in attrs]
-    if missing:
-        raise ValueError(f"the cube lacks the model attributes {', '.join(missing)}; was it written by bnp run?")
-    opts = {"dimension": int(attrs["dimension"]), "temperature": str(attrs["temperature"])}
-    opts.update({k: float(attrs[k]) for k in ("drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")})
-    opts.update({k: None if str(attrs.get(k, "e")) == "e" else float(attrs[k]) for k in ("e_ll", "e_ls", "e_ss")})
-    return opts
-
-
-def _model_options(spec: Spec) -> dict:
-    m, s = spec.model, spec.shaking
-    return dict(dimension=m["dimension"], temperature=m["temperature"], drag_prefactor=m["drag_prefactor"],
-                e_ll=m["e_ll"], e_ls=m["e_ls"], e_ss=m["e_ss"], Gamma=s["Gamma"],
-                amplitude_ratio=s["amplitude_ratio"], bed_height=s["bed_height"])
-
-
 def evaluate_block(spec: Spec, names: tuple[str, ...], slices: tuple[slice, ...]) -> list[np.ndarray]:
-    """The variables ``names`` on one block of the grid (``slices`` along ``spec.dims``), as float64 arrays of the
-    block's shape. Pure and picklable: runs in a thread or on a dask.distributed worker."""
+    """The variables ``names`` on one block of the grid.
+
+    Pure and picklable: runs in a thread or on a dask.distributed worker.
+
+    Parameters
+    ----------
+    spec : Spec
+        The study.
+    names : tuple of str
+        Data variables to return.
+    slices : tuple of slice
+        The block, along ``spec.dims``.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Float64 arrays of the block's shape, one per name.
+    """
     dims = spec.dims
     args = {}
     for axis in spec.axes:
@@ -132,7 +198,7 @@ def evaluate_block(spec: Spec, names: tuple[str, ...], slices: tuple[slice, ...]
             values = axis.values[slices[k]]
             shape[k] = values.size
             args[axis.name] = values.reshape(shape)
-    ds = evaluate(**args, **_model_options(spec))
+    ds = evaluate(**args, **spec.model_options())
     block = tuple(s.stop - s.start for s in slices)
     # (ascontiguousarray makes a 0-d block 1-d: the reshape keeps a study without array axes 0-d)
     return [np.ascontiguousarray(np.broadcast_to(ds[n].values, block)).reshape(block) for n in names]

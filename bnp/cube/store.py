@@ -33,7 +33,6 @@ from __future__ import annotations
 import collections
 import contextlib
 import fcntl
-import datetime as _dt
 import os
 import signal
 import sys
@@ -46,6 +45,9 @@ import h5py
 import netCDF4
 import numpy as np
 import xarray as xr
+
+from ..provenance import now_utc
+from .grid import block_slices
 
 DEFAULT_STORE = "store"
 SUFFIX = ".nc"
@@ -67,7 +69,17 @@ DEFLATE = f"{_deflate.__name__.split('.')[-1]} level {_DEFLATE_LEVEL}"
 
 
 def store_dir(store=None) -> Path:
-    """The store folder: ``store`` if given, else ``$BNP_STORE``, else ``./store`` (created when written to)."""
+    """The store folder.
+
+    Parameters
+    ----------
+    store : str or path-like, optional
+        The folder; if not given, ``$BNP_STORE``, else ``./store`` (created when written to).
+
+    Returns
+    -------
+    pathlib.Path
+    """
     return Path(store or os.environ.get("BNP_STORE") or DEFAULT_STORE)
 
 
@@ -112,10 +124,24 @@ def _create(nc: netCDF4.Dataset, ds: xr.Dataset, chunks: tuple[int, ...], attrs:
 
 
 def encode_block(arrays, chunks):
-    """One block's variables as the bytes of their HDF5 chunks: each padded to the chunk shape ``chunks`` with the
-    fill value (NaN), byte-shuffled and deflated into a zlib stream (:data:`DEFLATE`), the format HDF5's shuffle
-    and deflate filters read. Runs where the block is computed (a worker thread or a cluster worker); the
-    compressors release the GIL, so threads compress in parallel. A 0-d cube (no chunks) keeps its values."""
+    """One block's variables as the bytes of their HDF5 chunks.
+
+    Each array is padded to the chunk shape with the fill value (NaN), byte-shuffled and deflated into a zlib
+    stream (:data:`DEFLATE`), the format HDF5's shuffle and deflate filters read. Runs where the block is computed
+    (a worker thread or a cluster worker); the compressors release the GIL, so threads compress in parallel.
+
+    Parameters
+    ----------
+    arrays : list of numpy.ndarray
+        The block's variables.
+    chunks : tuple of int
+        The chunk shape; empty for a 0-d cube, whose values are kept as they are.
+
+    Returns
+    -------
+    list
+        One ``bytes`` per array (a float per array for a 0-d cube).
+    """
     if not chunks:
         return [float(a) for a in arrays]
     out = []
@@ -202,8 +228,22 @@ class _StopOnSignal:
 
 @contextlib.contextmanager
 def cube_lock(path, log=None):
-    """Hold an exclusive lock on a cube's name while it is computed: a second ``bnp run`` of the same spec waits
-    (and then finds the cube); the kernel releases the lock when a process dies, even by SIGKILL."""
+    """Hold an exclusive lock on a cube's name while it is computed.
+
+    A second ``bnp run`` of the same spec waits (and then finds the cube); the kernel releases the lock when a
+    process dies, even by SIGKILL.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The cube's path; the lock is the hidden ``.NAME.nc.lock`` beside it.
+    log : callable, optional
+        Told when the lock is held by another process.
+
+    Yields
+    ------
+    None
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path.parent / f".{path.name}.lock", "a+") as fh:
@@ -220,6 +260,18 @@ def cube_lock(path, log=None):
 
 
 def partial_path(path) -> Path:
+    """Where a cube is written until it is complete.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The cube's path.
+
+    Returns
+    -------
+    pathlib.Path
+        The hidden ``.NAME.nc.partial`` beside it.
+    """
     path = Path(path)
     return path.parent / f".{path.name}{PARTIAL}"
 
@@ -258,17 +310,41 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
                resume=True, log=None) -> Path:
     """Write a cube to ``path``, computing it block by block (see the module docstring).
 
-    ``template``: the cube's lazy Dataset (coordinates, variables, attributes, chunks; its data is not computed).
-    ``block_fn(slices) -> [arrays]``: the data variables of one block, in ``template``'s order; picklable for a
-    cluster. ``scheduler``: None for local threads, a ``tcp://`` address or a ``distributed.Client``.
+    The data go into the hidden ``.NAME.nc.partial``, flushed every :data:`SYNC_SECONDS`, which is renamed to
+    ``path`` only when complete. After an interrupt or a kill, the next call with ``resume`` reopens it and
+    computes only the blocks that are missing; the result is identical, bit for bit in every data variable, to an
+    uninterrupted run. Hold :func:`cube_lock` around it.
 
-    The data go into the hidden ``.NAME.nc.partial``, flushed every couple of seconds, which is renamed to ``path``
-    only when complete. After an interrupt or a kill, the next call with ``resume`` reopens it and computes only
-    the blocks that are missing (a block counts as done when all its variables were flushed); the result is
-    identical, bit for bit in every data variable, to an uninterrupted run. Hold :func:`cube_lock` around it.
+    Parameters
+    ----------
+    template : xarray.Dataset
+        The cube's lazy Dataset (coordinates, variables, attributes, chunks); its data are not computed.
+    path : str or path-like
+        The cube's final path.
+    attrs : dict
+        Global attributes (provenance).
+    block_fn : callable
+        ``block_fn(slices) -> [arrays]``: the data variables of one block, in ``template``'s order; picklable
+        for a cluster.
+    scheduler : None or str or distributed.Client, optional
+        None for local threads, a ``tcp://`` address or a ``distributed.Client``.
+    progress : bool, optional
+        Show a progress bar on stderr.
+    resume : bool, optional
+        Reuse the blocks of a partial file of the same spec.
+    log : callable, optional
+        Receives one-line messages.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On SIGINT or SIGTERM, after flushing the partial file (its message says how many blocks are kept).
     """
-    from .grid import block_slices
-
     say = log or (lambda msg: None)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -277,6 +353,18 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
     first = template[names[0]].data
     chunks = tuple(c[0] for c in first.chunks) if first.ndim else ()
     blocks = [sl for _, sl in block_slices(first.chunks)] if first.ndim else [()]
+    done = _lay_out_partial(partial, template, chunks, attrs, names, blocks, resume, say)
+    todo = [sl for i, sl in enumerate(blocks) if i not in done]    # (slices are unhashable before 3.12)
+    _write_blocks(partial, names, chunks, todo, len(blocks), block_fn, scheduler,
+                  _progress_bar(progress, len(blocks), len(blocks) - len(todo), path.stem))
+    _fsync(partial)
+    os.replace(partial, path)
+    _fsync(path.parent, directory=True)
+    return path
+
+
+def _lay_out_partial(partial, template, chunks, attrs, names, blocks, resume, say) -> set:
+    """Reopen the partial file of an interrupted run, or lay a new one out with netCDF4; the blocks it has."""
     nc, done = (None, set())
     if partial.exists():
         if resume:
@@ -291,18 +379,24 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
         say(f"resuming an interrupted run: {len(done)} of {len(blocks)} blocks are already computed")
         nc.setncattr("history", f"{nc.getncattr('history')}; {now_utc()} resumed with {len(done)} of "
                                 f"{len(blocks)} blocks done")
-    todo = [sl for i, sl in enumerate(blocks) if i not in done]    # (slices are unhashable before 3.12)
     nc.close()                         # netCDF4 laid the file out; the chunks go in through h5py
+    return done
+
+
+def _progress_bar(progress, total, initial, desc):
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit="block", desc=desc, file=sys.stderr, leave=False)
+
+
+def _write_blocks(partial, names, chunks, todo, total, block_fn, scheduler, bar):
+    """Compute the blocks ``todo`` on the scheduler and put their encoded chunks into ``partial`` as they come."""
     h5 = None
     submit, workers, close = _submitter(scheduler)
     stop = _StopOnSignal()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(blocks), initial=len(blocks) - len(todo), unit="block", desc=path.stem,
-                   file=sys.stderr, leave=False)
-    written = len(blocks) - len(todo)
+    written = total - len(todo)
     try:
         with stop:
             h5 = h5py.File(partial, "r+")
@@ -325,14 +419,11 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
                 written += 1
             h5.close()
             stop.check()              # a signal during the final flush still stops before the rename
-        _fsync(partial)
-        os.replace(partial, path)
-        _fsync(path.parent, directory=True)
     except KeyboardInterrupt:
         if h5 is not None and h5.id.valid:
             h5.flush()
             h5.close()
-        raise KeyboardInterrupt(f"{written} of {len(blocks)} blocks are kept in {partial.name}; run the same "
+        raise KeyboardInterrupt(f"{written} of {total} blocks are kept in {partial.name}; run the same "
                                 f"command again to resume") from None
     except BaseException:
         if h5 is not None and h5.id.valid:
@@ -343,7 +434,6 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
         if bar is not None:
             bar.close()
         close()
-    return path
 
 
 def _write(item, targets, bar):
@@ -360,7 +450,18 @@ def _write(item, targets, bar):
 
 
 def cube_files(store=None) -> list[Path]:
-    """Complete cubes in the store (temporary files of running or killed writes are not listed)."""
+    """The complete cubes in a store (temporary files of running or killed writes are not listed).
+
+    Parameters
+    ----------
+    store : str or path-like, optional
+        The store folder (:func:`store_dir`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        Sorted by name.
+    """
     d = store_dir(store)
     if not d.is_dir():
         return []
@@ -368,7 +469,24 @@ def cube_files(store=None) -> list[Path]:
 
 
 def resolve(cube, store=None) -> Path:
-    """A cube given as a path, or as a study name found in the store (the newest if it has several hashes)."""
+    """The file of a cube given as a path or as a study name.
+
+    Parameters
+    ----------
+    cube : str or path-like
+        A file, or a study name found in the store (the newest if it has several hashes).
+    store : str or path-like, optional
+        The store folder (:func:`store_dir`).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    FileNotFoundError
+        Naming the studies the store holds.
+    """
     p = Path(cube)
     if p.is_file():
         return p
@@ -381,9 +499,18 @@ def resolve(cube, store=None) -> Path:
 
 
 def open_cube(path_or_name, store=None) -> xr.Dataset:
-    """Open a stored cube lazily (dask-backed, one dask chunk per netCDF chunk)."""
+    """Open a stored cube lazily.
+
+    Parameters
+    ----------
+    path_or_name : str or path-like
+        A cube file, or a study name in the store.
+    store : str or path-like, optional
+        The store folder (:func:`store_dir`).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dask-backed, one dask chunk per netCDF chunk.
+    """
     return xr.open_dataset(resolve(path_or_name, store), engine="netcdf4", chunks={})
-
-
-def now_utc() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()

@@ -1,0 +1,6 @@
+"""Analysis of cubes and data: thresholds (:mod:`~bnp.analysis.thresholds`), observation tables
+(:mod:`~bnp.analysis.observations`) and their comparison with the model (:mod:`~bnp.analysis.compare`), the
+paper's claims (:mod:`~bnp.analysis.claims`), and small curve tools shared by them (:mod:`~bnp.analysis.tools`).
+
+Depends on :mod:`bnp.cube` and the layers below it only; nothing here draws or reports.
+"""

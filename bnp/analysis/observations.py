@@ -1,0 +1,186 @@
+"""Experimental observation tables: ``data/NAME.csv`` with a sidecar ``data/NAME.toml``.
+
+The sidecar gives the ``kind`` of the observations, a ``title``, the ``[source]`` (``citation``, ``doi``, how the
+numbers were ``obtained``), what each CSV column means (``[columns]``, with ``units`` and ``description``) and the
+experimental ``[conditions]``. An empty cell means the source does not give the value: it is never filled in.
+
+Kinds and their columns (besides ``id``, ``precision`` and ``note`` in every table; ``e``, ``phi``, ``phi_ratio``
+may be given per row, else a comparison must assume them):
+
+- ``regime``:      size_ratio_min/max, density_ratio_min/max, observed (rises | sinks | no motion)
+- ``threshold``:   quantity (density_ratio | size_ratio), value, direction (sinks-below | rises-below), ranges
+- ``rise_time``:   feature (peak | decreasing), along (density_ratio | size_ratio), value, reference
+                   (bed_particles | bed_bulk), ranges
+- ``temperature``: feature (not_equipartition | independent_of_e), ranges
+
+Validation reports every problem at once, one line each: ``FILE:row N:column: found ...; allowed ...``.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import tomllib
+from pathlib import Path
+
+from ..cube.spec import SpecError, read_text
+from ..validation import check_keys
+
+RANGES = ("size_ratio_min", "size_ratio_max", "density_ratio_min", "density_ratio_max")
+COMMON = ("id", "precision", "note")
+OPTIONAL = ("e", "phi", "phi_ratio")
+KINDS = {
+    "regime": {"observed": ("rises", "sinks", "no motion")},
+    "threshold": {"quantity": ("density_ratio", "size_ratio"), "value": None,
+                  "direction": ("sinks-below", "rises-below")},
+    "rise_time": {"feature": ("peak", "decreasing"), "along": ("density_ratio", "size_ratio"), "value": None,
+                  "reference": ("bed_particles", "bed_bulk")},
+    "temperature": {"feature": ("not_equipartition", "independent_of_e")},
+}
+PRECISIONS = ("printed-value", "quoted-by-seed", "read-off-figure", "measured", "qualitative")
+REQUIRED_NUMBERS = {"threshold": ("value",)}      # a rise-time peak position may be unknown
+SIDECAR_KEYS = ("kind", "title", "source", "columns", "conditions")
+
+
+class TableError(SpecError):
+    """An observation table with problems; ``problems`` holds one line each."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Table:
+    """A validated observation table.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The CSV file.
+    kind : str
+        One of :data:`KINDS`.
+    title : str
+        What the table holds.
+    source, columns, conditions : dict
+        The sidecar's ``[source]``, ``[columns]`` and ``[conditions]``.
+    rows : tuple of dict
+        One per CSV row, cells parsed (None for an empty cell).
+    """
+
+    path: Path
+    kind: str
+    title: str
+    source: dict
+    columns: dict
+    conditions: dict
+    rows: tuple[dict, ...]
+
+
+def _number(text, where, problems, low=None, allow_zero=True):
+    try:
+        x = float(text)
+    except ValueError:
+        problems.append(f"{where}: found {text!r}; allowed a number or an empty cell")
+        return None
+    if not math.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
+        problems.append(f"{where}: found {text!r}; allowed a finite number >= 0")
+        return None
+    return x
+
+
+def load_table(path) -> Table:
+    """Read and validate an observation table (CSV with its sidecar TOML).
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``data/NAME.csv`` or ``data/NAME.toml``.
+
+    Returns
+    -------
+    Table
+
+    Raises
+    ------
+    TableError
+        Listing every problem at once, one line each: ``FILE:row N:column: found ...; allowed ...``.
+    """
+    path = Path(path)
+    if path.suffix == ".toml":
+        path = path.with_suffix(".csv")
+    meta_path = path.with_suffix(".toml")
+    problems: list[str] = []
+    meta = _read_sidecar(meta_path)
+    kind = meta["kind"]
+    columns = meta.get("columns", {})
+    reader = csv.DictReader(read_text(path, TableError).splitlines())
+    _check_source(meta, meta_path, problems)
+    _check_header(reader.fieldnames or [], kind, columns, path, meta_path, problems)
+    rows, ids = [], set()
+    for n, raw in enumerate(reader, start=2):
+        rows.append(_row(raw, f"{path}:row {n}", kind, ids, problems))
+    if not rows and not problems:
+        problems.append(f"{path}: no rows")
+    if problems:
+        raise TableError(problems)
+    return Table(path, kind, meta.get("title", path.stem), meta.get("source", {}), columns,
+                 meta.get("conditions", {}), tuple(rows))
+
+
+def _read_sidecar(meta_path) -> dict:
+    try:
+        meta = tomllib.loads(read_text(meta_path, TableError))
+    except tomllib.TOMLDecodeError as exc:
+        raise TableError([f"{meta_path}: not valid TOML: {exc}"]) from None
+    if meta.get("kind") not in KINDS:
+        raise TableError([f"{meta_path}: kind: found {meta.get('kind')!r}; allowed {', '.join(KINDS)}"])
+    return meta
+
+
+def _check_source(meta, meta_path, problems):
+    check_keys(f"{meta_path}: ", meta, SIDECAR_KEYS, problems=problems)
+    source = meta.get("source", {})
+    for key in ("citation", "obtained"):
+        if not isinstance(source.get(key), str) or not source[key].strip():
+            problems.append(f"{meta_path}: source.{key}: missing; every table says where its numbers come from")
+    if "doi" not in source:
+        problems.append(f"{meta_path}: source.doi: missing (give \"\" if there is none)")
+
+
+def _check_header(header, kind, columns, path, meta_path, problems):
+    expected = set(COMMON) | set(KINDS[kind]) | set(RANGES)
+    check_keys(f"{path}: column ", dict.fromkeys(header), expected | set(OPTIONAL), required=sorted(expected),
+               problems=problems, what=f"column for a {kind} table")
+    for name in header:
+        if name in expected | set(OPTIONAL) and (name not in columns or "units" not in columns[name]
+                                                 or "description" not in columns[name]):
+            problems.append(f"{meta_path}: columns.{name}: missing units or description")
+
+
+def _row(raw, where, kind, ids, problems) -> dict:
+    row = {"id": (raw.get("id") or "").strip(), "precision": (raw.get("precision") or "").strip(),
+           "note": raw.get("note") or ""}
+    if not row["id"]:
+        problems.append(f"{where}:id: missing")
+    elif row["id"] in ids:
+        problems.append(f"{where}:id: {row['id']!r} used twice")
+    ids.add(row["id"])
+    if row["precision"] not in PRECISIONS:
+        problems.append(f"{where}:precision: found {row['precision']!r}; allowed {', '.join(PRECISIONS)}")
+    for name in RANGES + OPTIONAL:
+        cell = (raw.get(name) or "").strip()
+        row[name] = _number(cell, f"{where}:{name}", problems) if cell else None
+    for name, allowed in KINDS[kind].items():
+        cell = (raw.get(name) or "").strip()
+        if allowed is None:
+            row[name] = _number(cell, f"{where}:{name}", problems, allow_zero=False) if cell else None
+            if cell == "" and name in REQUIRED_NUMBERS.get(kind, ()):
+                problems.append(f"{where}:{name}: missing")
+            row[f"{name}_text"] = cell
+        elif cell not in allowed:
+            problems.append(f"{where}:{name}: found {cell!r}; allowed {', '.join(allowed)}")
+        else:
+            row[name] = cell
+    for axis in ("size_ratio", "density_ratio"):
+        lo, hi = row.get(f"{axis}_min"), row.get(f"{axis}_max")
+        if lo is not None and hi is not None and lo > hi:
+            problems.append(f"{where}:{axis}_min: {lo:g} is above {axis}_max = {hi:g}")
+    return row
