@@ -1,3 +1,5 @@
+"""``python -m bnp``: the ``bnp`` command."""
+
 from .cli import main
 
 raise SystemExit(main())

@@ -7,6 +7,9 @@ import sys
 
 from .defaults import MODEL_DEFAULTS, SHAKING_DEFAULTS, TRACER_PHI_RATIO, __version__
 
+__all__ = ["FLAGS", "POINT_DEFAULTS", "threading_is_main", "UsageError", "STORE_HELP", "CUBE_HELP",
+           "build_parser", "flag_message", "main"]
+
 #: library parameters -> the options that set them, where the names differ (else ``--NAME``)
 FLAGS = {"variables": "--var", "path": "-o", "density_ratio, mass_ratio": "--density-ratio/--mass-ratio"}
 #: the point ``bnp point`` evaluates by default: Fig. 4 at rho_l = rho_s

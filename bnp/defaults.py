@@ -9,6 +9,10 @@ from __future__ import annotations
 
 from .physics.dynamics import DRAG_PREFACTOR
 
+__all__ = ["MODEL_VERSION", "AXES", "REQUIRED_AXES", "RATIO_AXES", "TRACER_PHI_RATIO", "AXIS_DEFAULTS",
+           "MODEL_DEFAULTS", "SHAKING_DEFAULTS", "RECORDED_ONLY", "PAIR_RESTITUTION", "MODEL_ATTRS", "SAME_AS_E",
+           "options_from_attrs", "options_to_attrs"]
+
 #: the version of the bnp package
 __version__ = "0.1.0"
 #: bumped whenever a change alters any computed number (it enters the cache keys of stored cubes and workflow

@@ -10,6 +10,8 @@ from .physics.model import OUTPUTS, evaluate_arrays, restitution_pairs
 from .validation import ParameterError, check_option, check_value
 from .variables import attrs_for
 
+__all__ = ["evaluate", "ARRAY_PARAMETERS", "PIECE"]
+
 #: array-valued parameters of evaluate, in the kernel's argument order
 ARRAY_PARAMETERS = ("e_ll", "e_ls", "e_ss", "phi", "phi_ratio", "size_ratio", "ratio", "Gamma",
                     "amplitude_ratio", "bed_height", "drag_prefactor")

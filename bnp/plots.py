@@ -23,6 +23,8 @@ from .analysis.thresholds import exact_thresholds
 from .cube.query import select
 from .validation import ParameterError
 
+__all__ = ["opts", "label", "is_log", "lines", "phase_diagram", "layout", "save", "observations_on_thresholds"]
+
 SIGNED_UNITS = ("m_s g", "A omega")      # forces and velocities: a zero line by default
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"]
 
@@ -50,8 +52,23 @@ _BOKEH_NAMES = {"linestyle": "line_dash", "linewidth": "line_width", "fig_inches
 
 
 def opts(obj, **kw):
-    """Apply options to both backends (``.opts`` without ``backend=`` sets only the current one), translating
-    the names that differ and dropping those that exist in matplotlib only."""
+    """Apply options to both backends, translating the names that differ.
+
+    ``.opts`` without ``backend=`` sets only the current backend; options that exist in matplotlib only are
+    dropped for bokeh.
+
+    Parameters
+    ----------
+    obj : holoviews.core.Dimensioned
+        An element, overlay or layout.
+    **kw
+        Options by their matplotlib names.
+
+    Returns
+    -------
+    holoviews.core.Dimensioned
+        ``obj`` with the options set on both backends.
+    """
     mpl = {k: v for k, v in kw.items()}
     bokeh = {}
     for k, v in kw.items():
@@ -64,14 +81,36 @@ def opts(obj, **kw):
 
 
 def label(da: xr.DataArray) -> str:
-    """'long_name [units]' for an axis label (no brackets for dimensionless)."""
+    """An axis label from a variable's metadata.
+
+    Parameters
+    ----------
+    da : xarray.DataArray
+        A variable or coordinate with ``long_name`` and ``units``.
+
+    Returns
+    -------
+    str
+        ``"long_name [units]"`` (no brackets for dimensionless).
+    """
     name = da.attrs.get("long_name", da.name)
     units = da.attrs.get("units", "")
     return f"{name} [{units}]" if units and units != "1" else str(name)
 
 
 def is_log(values) -> bool:
-    """A grid to show on a log axis: positive, spanning over a factor 20, spaced geometrically."""
+    """Whether a grid is best shown on a log axis.
+
+    Parameters
+    ----------
+    values : array_like
+        The grid.
+
+    Returns
+    -------
+    bool
+        True for a positive grid spanning over a factor 20 and spaced geometrically.
+    """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if v.size < 3 or np.any(v <= 0) or v.max() / v.min() < 20:
@@ -98,9 +137,42 @@ def _curve_data(ds, x, y):
 def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = None, title: str = "",
           thresholds: xr.Dataset | None = None, logx: bool | None = None, logy: bool | None = None,
           hline="auto", ylabel: str | None = None, ylim=None):
-    """Curves of ``y`` (a name or a list of names) against ``x``; one curve per value of ``by`` if given.
+    """Curves of one or several variables of a cube against one axis.
 
-    ``hline``: a horizontal reference line; "auto" draws y = 0 for signed quantities (forces, velocities)."""
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A cube.
+    x : str
+        The horizontal axis: a dimension or a derived coordinate (e.g. ``mass_ratio``).
+    y : str or list of str
+        The variables.
+    by : str, optional
+        One curve per value of this dimension.
+    sel : dict, optional
+        Fixed values of the other dimensions (nearest grid value, :func:`bnp.cube.query.select`).
+    title : str, optional
+        The panel's title.
+    thresholds : xarray.Dataset, optional
+        Dashed vertical lines at its ``threshold`` values.
+    logx, logy : bool, optional
+        Log axes (default: from the data).
+    hline : float or "auto" or None, optional
+        A horizontal reference line; "auto" draws y = 0 for signed quantities (forces, velocities).
+    ylabel : str, optional
+        The vertical axis' label (default: from the metadata).
+    ylim : tuple, optional
+        The vertical range.
+
+    Returns
+    -------
+    holoviews.Overlay
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        For ``y``, ``x`` or ``by`` not in the cube, or a variable that still varies along another dimension.
+    """
     hv = _hv()
     ys = [y] if isinstance(y, str) else list(y)
     for name in ys:
@@ -163,7 +235,25 @@ def _style(obj, logx=False, logy=False, legend="best"):
 
 
 def phase_diagram(thr: xr.Dataset, by: str, title: str = "", equal_density: bool = True):
-    """Threshold curves in the (r_l/r_s, m_l/m_s) plane from thresholds along ``mass_ratio``, one per ``by`` value."""
+    """Threshold curves in the (r_l/r_s, m_l/m_s) plane, one per value of an axis.
+
+    The R_rho1 branch up to the fold, back along R_rho2; the equal-density line; the BNP and RBNP zones labelled.
+
+    Parameters
+    ----------
+    thr : xarray.Dataset
+        Thresholds of F_net along ``mass_ratio`` (:func:`bnp.thresholds`).
+    by : str
+        The dimension with one curve per value.
+    title : str, optional
+        The figure's title.
+    equal_density : bool, optional
+        Draw the line rho_l = rho_s.
+
+    Returns
+    -------
+    holoviews.Overlay
+    """
     hv = _hv()
     if "mass_ratio_1" not in thr:
         raise ParameterError("thr", thr.attrs.get("title", "thresholds"),
@@ -201,7 +291,20 @@ def phase_diagram(thr: xr.Dataset, by: str, title: str = "", equal_density: bool
 
 
 def layout(panels, cols: int = 2):
-    """Panels side by side, each with its own axes (the insets of a paper figure have their own ranges)."""
+    """Panels side by side, each with its own axes (the insets of a paper figure have their own ranges).
+
+    Parameters
+    ----------
+    panels : list of holoviews.core.Dimensioned
+        The panels.
+    cols : int, optional
+        Panels per row.
+
+    Returns
+    -------
+    holoviews.core.Dimensioned
+        The one panel, or a layout.
+    """
     hv = _hv()
     if len(panels) == 1:
         return panels[0].opts(fig_size=160, backend="matplotlib")
@@ -211,7 +314,25 @@ def layout(panels, cols: int = 2):
 
 
 def save(obj, path) -> Path:
-    """Write ``obj`` to ``path``: .png through matplotlib, .html through bokeh with inline resources."""
+    """Write a figure to a file.
+
+    Parameters
+    ----------
+    obj : holoviews.core.Dimensioned
+        The figure.
+    path : str or path-like
+        ``.png`` (through matplotlib) or ``.html`` (through bokeh with inline resources: works offline).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    bnp.validation.ParameterError
+        For another extension.
+    """
     hv = _hv()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

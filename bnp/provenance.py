@@ -8,6 +8,8 @@ from __future__ import annotations
 import datetime
 import importlib.metadata
 
+__all__ = ["PAPER", "RECORDED_PACKAGES", "now_utc", "versions"]
+
 #: the paper whose equations bnp implements (every file's ``references``)
 PAPER = ("M. Alam, L. Trujillo and H. J. Herrmann, Hydrodynamic theory for reverse Brazil nut segregation and "
          "the non-monotonic ascension dynamics, J. Stat. Phys. 124, 587-623 (2006)")

@@ -8,6 +8,8 @@ from pathlib import Path
 from .defaults import __version__
 from .provenance import now_utc
 
+__all__ = ["claims_markdown", "write_report", "to_html"]
+
 
 def _fmt(v, unit=""):
     if v is None:

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["RANGES", "OPTIONS", "SAME_VALUE_RTOL", "ParameterError", "is_number", "check_keys", "check_value",
+           "check_option"]
+
 #: parameter -> (test on a float array, text of the allowed range)
 RANGES = {
     "e": (lambda x: (x >= 0) & (x <= 1), "0 <= e <= 1"),

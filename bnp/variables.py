@@ -1,10 +1,12 @@
 """Names, units and long names of every variable and coordinate bnp produces: the one place metadata lives.
 
-Units follow docs/conventions: "1" dimensionless, "m_s g" forces, "A omega" nondimensional velocity,
-"m_s A^2 omega^2" nondimensional temperature, "cycles" rise times.
+Units follow the project's conventions (README, "The store"): "1" dimensionless, "m_s g" forces, "A omega"
+nondimensional velocity, "m_s A^2 omega^2" nondimensional temperature, "cycles" rise times.
 """
 
 from __future__ import annotations
+
+__all__ = ["VARIABLES", "EXTRA_ATTRS", "PARAMETERS", "attrs_for"]
 
 #: data variables of :func:`bnp.evaluate`, in output order: name -> (units, long_name)
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -60,6 +62,17 @@ PARAMETERS: dict[str, tuple[str, str]] = {
 
 
 def attrs_for(name: str) -> dict[str, object]:
-    """``units``, ``long_name`` and any extra attributes for a variable or parameter name."""
+    """The netCDF attributes of a variable or parameter.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`VARIABLES` or :data:`PARAMETERS`.
+
+    Returns
+    -------
+    dict
+        ``units``, ``long_name`` and any extra attributes (:data:`EXTRA_ATTRS`).
+    """
     units, long_name = VARIABLES.get(name) or PARAMETERS[name]
     return {"units": units, "long_name": long_name, **EXTRA_ATTRS.get(name, {})}

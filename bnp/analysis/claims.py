@@ -21,6 +21,8 @@ from .thresholds import critical_size_ratio, exact_thresholds
 from .tools import interior_peak, printed_precision
 from ..validation import ParameterError
 
+__all__ = ["PRODUCT_KINDS", "Claim", "PAPER", "SETS", "claim_set", "needed_steps", "evaluate_claims"]
+
 #: the step kinds whose products a claim can use
 PRODUCT_KINDS = ("run", "thresholds")
 
@@ -29,7 +31,7 @@ PRODUCT_KINDS = ("run", "thresholds")
 class Claim:
     """One claim of the paper's text.
 
-    Attributes
+    Parameters
     ----------
     id : str
         Short name.

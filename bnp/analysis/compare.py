@@ -23,6 +23,8 @@ from .observations import Table, load_table
 from .thresholds import exact_thresholds
 from .tools import interior_peak, printed_precision
 
+__all__ = ["ASSUMABLE", "SAMPLES", "parse_assumptions", "CHECKS", "compare", "summary", "to_frame", "write"]
+
 ASSUMABLE = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio")
 SAMPLES = 9
 

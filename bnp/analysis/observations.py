@@ -27,6 +27,9 @@ from pathlib import Path
 from ..cube.spec import SpecError, read_text
 from ..validation import check_keys
 
+__all__ = ["RANGES", "COMMON", "OPTIONAL", "KINDS", "PRECISIONS", "REQUIRED_NUMBERS", "SIDECAR_KEYS",
+           "TableError", "Table", "load_table"]
+
 RANGES = ("size_ratio_min", "size_ratio_max", "density_ratio_min", "density_ratio_max")
 COMMON = ("id", "precision", "note")
 OPTIONAL = ("e", "phi", "phi_ratio")
@@ -44,14 +47,20 @@ SIDECAR_KEYS = ("kind", "title", "source", "columns", "conditions")
 
 
 class TableError(SpecError):
-    """An observation table with problems; ``problems`` holds one line each."""
+    """An observation table with problems.
+
+    Parameters
+    ----------
+    problems : list of str
+        One line per problem, ``FILE:row N:column: found ...; allowed ...``.
+    """
 
 
 @dataclasses.dataclass(frozen=True)
 class Table:
     """A validated observation table.
 
-    Attributes
+    Parameters
     ----------
     path : pathlib.Path
         The CSV file.

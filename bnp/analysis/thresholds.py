@@ -25,6 +25,9 @@ from ..physics.model import OUTPUTS, evaluate_arrays, restitution_pairs
 from ..provenance import PAPER, now_utc
 from ..validation import ParameterError, check_option, check_value
 
+__all__ = ["THRESHOLD_ATTRS", "exact_thresholds", "critical_size_ratio", "BATCH_VALUES", "REFINE_BATCH",
+           "thresholds", "thresholds_path", "write_thresholds"]
+
 THRESHOLD_ATTRS = {
     "R_rho1": ("1", "lower threshold density ratio R_rho1 (rises below, sinks above)"),
     "R_rho2": ("1", "upper threshold density ratio R_rho2 (sinks below, rises above)"),
@@ -78,6 +81,7 @@ def exact_thresholds(*, e, phi, phi_ratio, size_ratio, dimension=MODEL_DEFAULTS[
         check_value(name, v.values if isinstance(v, xr.DataArray) else v)
 
     def kernel(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio):
+        """R_rho1, R_rho2, m_l/m_s at each (plain arrays)."""
         m1, m2 = exact.mass_ratio_thresholds(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension,
                                              temperature == "equipartition")
         Rd = np.asarray(size_ratio, dtype=float) ** dimension

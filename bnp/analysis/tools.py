@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["interior_peak", "printed_precision"]
+
 
 def interior_peak(tau_line, x):
     """The maximum of a rise-time curve, if it lies inside the curve.

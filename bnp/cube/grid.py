@@ -22,6 +22,9 @@ from ..physics.forces import density_ratio_from_mass, mass_ratio_from_density
 from ..variables import attrs_for
 from .spec import Spec
 
+__all__ = ["chunk_shape", "study_chunks", "coordinates", "derived_ratio", "study_dataset", "block_slices",
+           "evaluate_block"]
+
 
 def chunk_shape(shape: tuple[int, ...], points: int, fixed: dict[int, int] | None = None) -> tuple[int, ...]:
     """A chunk of at most ``points`` points, as even as the shape allows (halving the longest side until it fits).

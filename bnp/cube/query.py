@@ -13,6 +13,8 @@ import xarray as xr
 
 from ..validation import SAME_VALUE_RTOL, ParameterError
 
+__all__ = ["METHODS", "parse_selection", "same_value", "select", "query", "to_table", "to_csv"]
+
 METHODS = ("nearest", "interp")
 
 

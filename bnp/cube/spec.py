@@ -31,6 +31,9 @@ from ..defaults import (AXES, AXIS_DEFAULTS, MODEL_DEFAULTS, MODEL_VERSION, RATI
 from ..validation import OPTIONS, RANGES, check_keys, is_number
 from ..variables import VARIABLES
 
+__all__ = ["DEFAULTS", "TOP_LEVEL", "NAME_PATTERN", "MAX_POINTS", "MAX_CHUNK_POINTS", "RANGE_KEYS", "SpecError",
+           "Axis", "Spec", "parse_spec", "read_text", "load_spec"]
+
 DEFAULTS = {
     "model": MODEL_DEFAULTS,
     "shaking": SHAKING_DEFAULTS,
@@ -61,7 +64,7 @@ class SpecError(ValueError):
 class Axis:
     """One axis of a study.
 
-    Attributes
+    Parameters
     ----------
     name : str
         One of :data:`bnp.defaults.AXES`.
@@ -106,7 +109,7 @@ class Axis:
 class Spec:
     """A validated, normalised study spec (made by :func:`parse_spec` or :func:`load_spec`).
 
-    Attributes
+    Parameters
     ----------
     name, title, description : str
         The study's name (in the cube's file name), title and description.

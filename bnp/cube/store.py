@@ -49,6 +49,9 @@ import xarray as xr
 from ..provenance import now_utc
 from .grid import block_slices
 
+__all__ = ["DEFAULT_STORE", "SUFFIX", "PARTIAL", "SYNC_SECONDS", "COMPLEVEL", "DEFLATE", "store_dir",
+           "encode_block", "cube_lock", "partial_path", "write_cube", "cube_files", "resolve", "open_cube"]
+
 DEFAULT_STORE = "store"
 SUFFIX = ".nc"
 PARTIAL = ".partial"

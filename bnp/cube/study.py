@@ -14,6 +14,8 @@ from .grid import evaluate_block, study_dataset
 from .spec import Spec, load_spec, parse_spec
 from .store import cube_lock, store_dir, write_cube
 
+__all__ = ["DEFAULT_STUDY", "default_spec", "as_spec", "provenance", "cube_path", "run_study"]
+
 DEFAULT_STUDY = "default-study.toml"
 
 

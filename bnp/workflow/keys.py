@@ -13,6 +13,8 @@ from pathlib import Path
 
 from ..defaults import MODEL_VERSION, __version__
 
+__all__ = ["step_key", "code_hash"]
+
 
 def step_key(*parts) -> str:
     """A cache key of a workflow step.

@@ -1,5 +1,7 @@
 """Declarative multi-step workflows (TOML): load and validate them, run their steps in order, skip what is unchanged.
 
+A workflow file::
+
     name = "reproduce-paper"
     title = "..."
     [[steps]]
@@ -45,18 +47,26 @@ from ..cube.spec import SpecError, read_text
 from ..validation import check_keys
 from .steps import REFERENCES, STEPS, references
 
+__all__ = ["TOP_LEVEL", "WorkflowError", "Step", "Workflow", "load_workflow", "Runner", "run_workflow"]
+
 TOP_LEVEL = ("name", "title", "description", "steps")
 
 
 class WorkflowError(SpecError):
-    """A workflow with problems; ``problems`` holds one line each."""
+    """A workflow with problems.
+
+    Parameters
+    ----------
+    problems : list of str
+        One line per problem, ``FILE: steps.ID.key: ...``.
+    """
 
 
 @dataclasses.dataclass
 class Step:
     """One step of a workflow.
 
-    Attributes
+    Parameters
     ----------
     id : str
         Unique in the workflow.
@@ -75,7 +85,7 @@ class Step:
 class Workflow:
     """A validated workflow.
 
-    Attributes
+    Parameters
     ----------
     name, title : str
         Its name (the default output folder) and title.
@@ -286,8 +296,16 @@ def run_workflow(path, store=None, out=None, scheduler=None, coarsen_factor=1, l
     ----------
     path : str or path-like
         The workflow file.
-    store, out, scheduler, coarsen_factor, log
-        As for :class:`Runner`.
+    store : str or path-like, optional
+        The store of the run steps' cubes.
+    out : str or path-like, optional
+        The output folder (default ``./out/NAME``).
+    scheduler : str, optional
+        A dask.distributed scheduler address for the run steps.
+    coarsen_factor : int, optional
+        Reduce every range axis to about 1/N of its points.
+    log : callable, optional
+        Receives one line per step.
 
     Returns
     -------

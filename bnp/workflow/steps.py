@@ -20,6 +20,10 @@ from ..analysis.claims import PRODUCT_KINDS, claim_set, evaluate_claims, needed_
 from ..validation import ParameterError
 from .keys import code_hash, step_key
 
+__all__ = ["PANEL_KEYS", "REFERENCES", "FIGURE_STYLES", "Outcome", "StepKind", "STEPS", "register", "references",
+           "run_step", "thresholds_step", "figure_step", "build_figure", "stack_thresholds", "compare_step",
+           "report_step"]
+
 #: options of a figure panel
 PANEL_KEYS = {"y", "title", "x", "by", "sel", "cube", "thresholds", "threshold_vars", "hline", "logy", "logx",
               "ylabel", "ylim"}
@@ -32,7 +36,7 @@ FIGURE_STYLES = ("lines", "phase-diagram")
 class Outcome:
     """What a step produced.
 
-    Attributes
+    Parameters
     ----------
     key : str
         The step's cache key (:func:`bnp.workflow.keys.step_key`).
@@ -54,7 +58,7 @@ class Outcome:
 class StepKind:
     """A kind of workflow step.
 
-    Attributes
+    Parameters
     ----------
     name : str
         The ``kind`` written in the workflow.
@@ -104,6 +108,7 @@ def register(name: str, required=(), optional=(), check=None, check_workflow=Non
         The decorator; it returns the function unchanged.
     """
     def decorate(run):
+        """Add ``run`` to :data:`STEPS` as the kind ``name``."""
         STEPS[name] = StepKind(name, frozenset(required), frozenset(optional), run, check, check_workflow)
         return run
     return decorate
@@ -139,7 +144,19 @@ def _check_file(option):
 
 @register("run", required={"spec"}, check=_check_file("spec"))
 def run_step(ctx, step) -> Outcome:
-    """A study into the store (``spec``: a study spec, relative to the workflow file)."""
+    """A study into the store (``spec``: a study spec, relative to the workflow file).
+
+    Parameters
+    ----------
+    ctx : bnp.workflow.runner.Runner
+        The running workflow (its folders, keys, outputs and products so far).
+    step : bnp.workflow.runner.Step
+        This step.
+
+    Returns
+    -------
+    Outcome
+    """
     from ..cube.spec import load_spec
     from ..cube.store import open_cube
     from ..cube.study import cube_path, run_study
@@ -156,7 +173,19 @@ def run_step(ctx, step) -> Outcome:
 # --- thresholds ----------------------------------------------------------------------------------------------------
 @register("thresholds", required={"cube"}, optional={"along", "var", "level"})
 def thresholds_step(ctx, step) -> Outcome:
-    """The crossings of a run step's cube (``along``, ``var``, ``level`` as for :func:`bnp.thresholds`)."""
+    """The crossings of a run step's cube (``along``, ``var``, ``level`` as for :func:`bnp.thresholds`).
+
+    Parameters
+    ----------
+    ctx : bnp.workflow.runner.Runner
+        The running workflow (its folders, keys, outputs and products so far).
+    step : bnp.workflow.runner.Step
+        This step.
+
+    Returns
+    -------
+    Outcome
+    """
     import xarray as xr
 
     from ..analysis.thresholds import thresholds, thresholds_path, write_thresholds
@@ -190,7 +219,19 @@ def _check_figure(where, options, folder, problems):
           optional={"cube", "thresholds", "x", "by", "sel", "panels", "title", "cols", "caption"},
           check=_check_figure)
 def figure_step(ctx, step) -> Outcome:
-    """A figure as PNG and HTML (``style = "lines"`` with ``panels``, or ``"phase-diagram"``)."""
+    """A figure as PNG and HTML (``style = "lines"`` with ``panels``, or ``"phase-diagram"``).
+
+    Parameters
+    ----------
+    ctx : bnp.workflow.runner.Runner
+        The running workflow (its folders, keys, outputs and products so far).
+    step : bnp.workflow.runner.Step
+        This step.
+
+    Returns
+    -------
+    Outcome
+    """
     from .. import plots
 
     refs = [r for _, r in references(step.options)]
@@ -264,7 +305,19 @@ def stack_thresholds(thr, names):
 @register("compare", required={"data", "assume"}, check=_check_file("data"))
 def compare_step(ctx, step) -> Outcome:
     """An observation table against the model (``data``: the table, relative to the workflow file; ``assume``:
-    a table of lists, swept)."""
+    a table of lists, swept).
+
+    Parameters
+    ----------
+    ctx : bnp.workflow.runner.Runner
+        The running workflow (its folders, keys, outputs and products so far).
+    step : bnp.workflow.runner.Step
+        This step.
+
+    Returns
+    -------
+    Outcome
+    """
     from ..analysis.compare import compare, summary, write
     from ..analysis.observations import load_table
 
@@ -304,7 +357,19 @@ def _check_report(where, options, kinds, problems):
 
 @register("report", required={"claims"}, optional={"title"}, check_workflow=_check_report)
 def report_step(ctx, step) -> Outcome:
-    """The claims report (``claims = "paper"``) with the figures, comparisons and cubes of the run."""
+    """The claims report (``claims = "paper"``) with the figures, comparisons and cubes of the run.
+
+    Parameters
+    ----------
+    ctx : bnp.workflow.runner.Runner
+        The running workflow (its folders, keys, outputs and products so far).
+    step : bnp.workflow.runner.Step
+        This step.
+
+    Returns
+    -------
+    Outcome
+    """
     from ..report import write_report
 
     o = step.options

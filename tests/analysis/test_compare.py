@@ -127,3 +127,14 @@ def test_bnp_compare_command(tmp_path, capsys):
     assert xr.open_dataset(out).sizes["row"] == 2 and (tmp_path / "c.png").stat().st_size > 5000
     assert main(["compare", str(data)]) == 2
     assert "--assume e" in capsys.readouterr().err
+
+
+def test_specs_workflows_and_tables_share_one_key_checker(tmp_path):
+    """An unknown key of a table's sidecar is reported like one of a spec or a workflow."""
+    csv = table(tmp_path, "regime", REGIME, ["w,2.5,2.5,1.0,1.0,sinks,qualitative,x"])
+    meta = tmp_path / "t.toml"
+    meta.write_text('colour = "red"\n' + meta.read_text())
+    with pytest.raises(TableError) as info:
+        load_table(csv)
+    assert any(p.startswith(f"{meta}: colour: unknown key; allowed columns, conditions, kind, source, title")
+               for p in info.value.problems), info.value.problems

@@ -265,3 +265,23 @@ density_ratio = { start = 0.1, stop = 10, num = 50, log = true }
     assert int(t.n_crossings) == 2
     assert float(t.R_rho1) == pytest.approx(float(ex.R_rho1), rel=1e-12)
     assert float(t.R_rho2) == pytest.approx(float(ex.R_rho2), rel=1e-12)
+
+
+def test_errors_are_in_the_api_words_and_the_command_line_shows_flags(tmp_path, capsys):
+    from bnp.cli import main
+    from bnp.validation import ParameterError
+
+    spec = tmp_path / "s.toml"
+    spec.write_text(CUBE.replace("NUM", "21").replace('"thr"', '"words"'))
+    assert main(["run", str(spec), "--store", str(tmp_path), "--quiet"]) == 0
+    capsys.readouterr()
+    cube = bnp.open_cube("words", store=tmp_path)
+    with pytest.raises(ParameterError) as info:
+        bnp.thresholds(cube, along="rho")
+    assert str(info.value).startswith("along='rho': not an axis of the cube") and "--" not in str(info.value)
+    assert info.value.parameter == "along"
+    assert main(["thresholds", "words", "--store", str(tmp_path), "--along", "rho"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bnp thresholds: --along rho: not an axis of the cube") and len(err.splitlines()) == 1
+    assert main(["thresholds", "words", "--store", str(tmp_path), "--var", "F_nett"]) == 2
+    assert "--var F_nett: not a model variable" in capsys.readouterr().err

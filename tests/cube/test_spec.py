@@ -102,3 +102,25 @@ def test_not_toml_and_missing_file(tmp_path):
     assert "not valid TOML" in problems("name = ")[0]
     with pytest.raises(SpecError, match="no such file"):
         load_spec(tmp_path / "absent.toml")
+
+
+def test_the_recorded_only_frequency_does_not_change_the_hash_but_gamma_does():
+    a = parse_spec(MINIMAL)
+    b = parse_spec(MINIMAL + "\n[shaking]\nfrequency = 20.0\n")
+    c = parse_spec(MINIMAL + "\n[shaking]\nGamma = 3.0\n")
+    assert a.hash == b.hash != c.hash and b.shaking["frequency"] == 20.0
+    assert "frequency" not in a.model_options() and a.model_options()["Gamma"] == 5.0
+
+
+def test_spec_defaults_are_the_evaluate_signature_defaults():
+    """One source: bnp.defaults gives the spec's [model] and [shaking] defaults and bnp.evaluate's."""
+    import inspect
+
+    import bnp
+    from bnp.defaults import MODEL_DEFAULTS, SHAKING_DEFAULTS
+
+    sig = inspect.signature(bnp.evaluate).parameters
+    opts = parse_spec(MINIMAL).model_options()
+    for name, value in {**MODEL_DEFAULTS, **SHAKING_DEFAULTS}.items():
+        if name in sig:
+            assert sig[name].default == value == opts[name], name

@@ -140,3 +140,45 @@ def test_bnp_plot_writes_png_and_html_and_refuses_bad_input(tmp_path, capsys):
     code = main(["plot", "fig8-rise-time-size-ratio", "--store", str(tmp_path), "--x", "density_ratio",
                  "--y", "rise_time", "--by", "size_ratio", "-o", str(tmp_path / "x.pdf")])
     assert code == 2 and "allowed .png" in capsys.readouterr().err
+
+
+def test_a_report_whose_claims_need_a_missing_step_does_not_load(tmp_path):
+    """A missing step is a load error naming the step and the claims that need it, never "not checked"."""
+    (tmp_path / "s.toml").write_text((ROOT / "studies" / "fig4-reverse-buoyancy.toml").read_text())
+    wf = tmp_path / "w.toml"
+    wf.write_text('name = "w"\n[[steps]]\nid = "fig4"\nkind = "run"\nspec = "s.toml"\n'
+                  '[[steps]]\nid = "report"\nkind = "report"\nclaims = "paper"\n')
+    with pytest.raises(WorkflowError) as info:
+        load_workflow(wf)
+    text = "\n".join(info.value.problems)
+    assert "need a step 'fig4-thr'" in text and "fig4-R1" in text and "need a step 'fig4'" not in text
+    wf.write_text(wf.read_text().replace('claims = "paper"', 'claims = "novel"'))
+    with pytest.raises(WorkflowError, match="claims: found 'novel'; allowed paper"):
+        load_workflow(wf)
+
+
+def test_the_paper_workflow_has_every_step_its_claims_need():
+    from bnp.analysis.claims import needed_steps
+
+    wf = load_workflow(PAPER_WORKFLOW)
+    kinds = {s.id: s.kind for s in wf.steps}
+    assert all(kinds.get(sid) in ("run", "thresholds") for sid in needed_steps(PAPER))
+
+
+def test_each_claim_reads_exactly_the_steps_it_declares(paper_run):
+    """Computed from its declared steps alone, every claim gives the same value as from all products."""
+    runner, _, _ = paper_run
+    whole = {r["id"]: r for r in evaluate_claims(PAPER, runner.products)}
+    for claim in PAPER:
+        only = {sid: runner.products[sid] for sid in claim.needs}
+        row = evaluate_claims([claim], only)[0]
+        assert row["verdict"] == whole[claim.id]["verdict"] and row["detail"] == whole[claim.id]["detail"]
+    with pytest.raises(ValueError, match="fig4-thr"):
+        evaluate_claims([next(c for c in PAPER if c.id == "fig4-R1")], {})
+
+
+def test_step_kinds_are_registered_with_their_options():
+    from bnp.workflow.steps import STEPS
+
+    assert list(STEPS) == ["run", "thresholds", "figure", "compare", "report"]
+    assert STEPS["thresholds"].required == {"cube"} and "level" in STEPS["thresholds"].optional
