@@ -229,8 +229,8 @@ def compare(table, assume: dict | None = None) -> list[dict]:
             if sizes is None or densities is None:
                 missing = "size ratio" if sizes is None else "density ratio"
                 result.update(verdict="not comparable", predicted="",
-                              detail=f"the source gives no {missing}; assume one with --assume "
-                                     f"{'size_ratio' if sizes is None else 'density_ratio'}=...",
+                              detail=f"the source gives no {missing}; assume one "
+                                     f"({'size_ratio' if sizes is None else 'density_ratio'}=...)",
                               value_predicted=None, rel_diff=None)
             else:
                 verdict, predicted, value, rel = CHECKS[table.kind](row, p, sizes, densities)

@@ -133,7 +133,7 @@ def run_study(spec, store=None, scheduler=None, force=False, *, progress=None, l
         progress = sys.stderr.isatty()
     with cube_lock(path, say):
         if path.exists() and not force:
-            say(f"found {path} (same spec and model version); not recomputed (use --force to recompute)")
+            say(f"found {path} (same spec and model version); not recomputed (force=True, or --force on the command line, recomputes)")
             return path
         dims = " x ".join(f"{d}:{n}" for d, n in zip(spec.dims, spec.shape)) or "one point"
         say(f"computing {spec.name}: {spec.points} points ({dims}) on "

@@ -41,7 +41,8 @@ def number_density_profile(z, mass_ratio_to_small, T_ratio_to_small):
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Section VI.A; arXiv:0802.0063.
+    Section VI.A of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     return np.exp(-np.asarray(mass_ratio_to_small) / np.asarray(T_ratio_to_small) * np.asarray(z))
 
@@ -67,7 +68,8 @@ def number_density_ratio_profile(z, mass_ratio, T_ratio):
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Section VI.A; arXiv:0802.0063.
+    Section VI.A of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     z = np.asarray(z, dtype=float)
     return np.exp(-(mass_ratio / T_ratio) * (1.0 - T_ratio / mass_ratio) * z)
@@ -95,7 +97,8 @@ def centre_of_mass_ratio(mass_ratio, T_ratio):
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Section VI.A; arXiv:0802.0063.
+    Section VI.A of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     return np.asarray(T_ratio, dtype=float) / np.asarray(mass_ratio, dtype=float)
 
@@ -126,7 +129,7 @@ def dilute_T_ratio(phi_ratio, size_ratio, mass_ratio, e_ll, e_ls, e_ss, dimensio
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Sections IV and VI.A;
+    Sections IV and VI.A of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
     arXiv:0802.0063.
     """
     phi_l, phi_s = species_volume_fractions(1.0, phi_ratio)

@@ -20,7 +20,9 @@ import numpy as np
 __all__ = ["Species", "unit_sphere_area", "dissipation_rates", "dissipation_inelastic", "dissipation_exchange"]
 
 
-class Species(NamedTuple):  # numpydoc ignore=PR02 (the AST-based lint sees no __init__ of a NamedTuple)
+# the fields are documented as Parameters (Sphinx reads the signature (phi, r, m, T)); the AST-based
+# `numpydoc lint` finds no __init__ in a NamedTuple and would call them unknown (PR02)
+class Species(NamedTuple):  # numpydoc ignore=PR02
     """One species: volume fraction, radius, mass and granular temperature (arrays broadcast).
 
     Give the radius, mass and temperature of both species in one consistent system of units.
@@ -127,7 +129,8 @@ def dissipation_rates(large: Species, small: Species, chi_ll, chi_ls, chi_ss, e_
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Section II.B; arXiv:0802.0063.
+    Section II.B of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     ll, ls, sl, ss = _terms(large, small, chi_ll, chi_ls, chi_ss, e_ll, e_ls, e_ss, dimension)
     D_l = (ll[0] + ll[1]) + (ls[0] + ls[1])
@@ -168,7 +171,8 @@ def dissipation_inelastic(large: Species, small: Species, chi_ll, chi_ls, chi_ss
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Section II.B; arXiv:0802.0063.
+    Section II.B of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     out = []
     for i, pairs in ((large, ((large, chi_ll, e_ll), (small, chi_ls, e_ls))),
@@ -216,7 +220,8 @@ def dissipation_exchange(large: Species, small: Species, chi_ls, e_ls, dimension
 
     References
     ----------
-    M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006), Section II.B; arXiv:0802.0063.
+    Section II.B of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     out = []
     for i, k in ((large, small), (small, large)):

@@ -2,6 +2,12 @@
 
 :func:`evaluate_arrays` is the kernel behind :func:`bnp.evaluate` (which adds names, units and xarray); it takes
 plain float arrays that broadcast against each other and returns plain arrays. No I/O, no metadata.
+The equations are those of the paper [1]_.
+
+References
+----------
+.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+   the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 
 from __future__ import annotations
@@ -59,6 +65,11 @@ def evaluate_arrays(*, e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_rat
     -------
     dict
         Name -> float64 array of the broadcast shape of all inputs, for every name of :data:`OUTPUTS`.
+
+    References
+    ----------
+    Sections II-V of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     d = dimension
     inputs = (e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, density_ratio, mass_ratio, drag_prefactor, Gamma,

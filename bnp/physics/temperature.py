@@ -1,21 +1,23 @@
 """Section IV: the granular-energy ratio R_T = T_l / T_s of Barrat & Trizac, eq. (Gratio).
 
+Eq. (Gratio) of the paper [1]_::
+
     C1 R_T^(3/2) + C2 (1 + mu R_T)^(3/2) + C3 (1 + mu R_T)^(1/2) (R_T - 1) + C4 = 0,    mu = m_s / m_l
 
 is the balance D_l / (n_l m_l) = D_s / (n_s m_s) of the dissipation rates of eq. (dissII) (equal power per unit
 mass, the random-forcing thermostat), divided by (sqrt 2 / 2)(T_s/m_s)^(3/2) / r_s and multiplied by R_sl^(d-1).
 C2 is read with a minus sign between its two terms (docs/theory.md, reading 1); that sign is what the balance gives.
 
-Solving for every point at once
--------------------------------
-With y = (1 + mu R_T)^(1/2) the residual is
+Notes
+-----
+**Solving for every point at once.** With y = (1 + mu R_T)^(1/2) the residual is::
 
     h(y) = C1 ((y^2 - 1)/mu)^(3/2) + a y^3 + b y + c,   a = C2 + C3/mu,  b = -C3 (1 + 1/mu),  c = C4.
 
-For 0 <= e <= 1 one has a > 0 (|C2| mu <= (1 - e)/2 C3), b < 0, c <= 0 and h(1) = C2 - C3 + C4 < 0, and both parts
-of h are convex for y >= 1: the root with R_T > 0 exists and is unique. Without C1 (the tracer limit) h is a
-depressed cubic whose largest real root is that root, in closed form. With C1 > 0 the cubic's root lies to the
-right of the true root, where Newton's method on a convex increasing function converges monotonically.
+For 0 <= e <= 1 one has a > 0 (``abs(C2) mu <= (1 - e)/2 C3``), b < 0, c <= 0 and h(1) = C2 - C3 + C4 < 0,
+and both parts of h are convex for y >= 1: the root with R_T > 0 exists and is unique. Without C1 (the tracer
+limit) h is a depressed cubic whose largest real root is that root, in closed form. With C1 > 0 the cubic's root
+lies to the right of the true root, where Newton's method on a convex increasing function converges monotonically.
 
 So the solver starts from the lesser of two upper bounds of the root, each proved by a lower bound of h:
 
@@ -35,6 +37,11 @@ points of the whole domain (benchmarks/run.py's sample) Newton takes 2.45 steps 
 tracer limit, 3.5 at finite phi_l/phi_s, 6 at most. (The cubic without C1 is a third bound, tighter for some
 points with y < 1.22, but over random points of the domain it saves fewer Newton steps than it costs;
 benchmarks/run.py's "T_l/T_s solve alone" row measures the solve.)
+
+References
+----------
+.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+   the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 
 from __future__ import annotations
@@ -47,7 +54,9 @@ __all__ = ["gratio_coefficients", "gratio_residual", "gratio_cubic_root", "tempe
 
 
 def gratio_coefficients(phi_l, phi_s, size_ratio, mass_ratio, chi_ll, chi_ls, chi_ss, e_ll, e_ls, e_ss, dimension):
-    """The coefficients ``(C1, C2, C3, C4)`` of eq. (Gratio)::
+    """The coefficients ``(C1, C2, C3, C4)`` of eq. (Gratio).
+
+    As read (reading 1 for the sign in C2, docs/theory.md)::
 
         C1 = 2^(d-1) (1 - e_ll^2) phi_l R_sl^d chi_ll (m_s/m_l)^(3/2)
         C2 = sqrt(2) (1 - e_ls^2) (1 + R_sl)^(d-1) (phi_s M_sl^2 - phi_l R_sl^d M_ls^2) chi_ls
@@ -55,6 +64,39 @@ def gratio_coefficients(phi_l, phi_s, size_ratio, mass_ratio, chi_ll, chi_ls, ch
         C4 = -2^(d-1) (1 - e_ss^2) phi_s R_sl^(d-1) chi_ss
 
     with R_sl = r_s/r_l = 1/size_ratio, M_sl = m_s/(m_l + m_s), M_ls = m_l/(m_l + m_s).
+
+    Parameters
+    ----------
+    phi_l : float or array_like
+        Volume fraction of the large particles (area fraction for disks) [1].
+    phi_s : float or array_like
+        Volume fraction of the small particles [1].
+    size_ratio : float or array_like
+        R = r_l/r_s, intruder over bed-particle radius [1].
+    mass_ratio : float or array_like
+        m_l/m_s, intruder over bed-particle mass [1].
+    chi_ll, chi_ls, chi_ss : float or array_like
+        Contact values of the pairs (l, l), (l, s) = (s, l) and (s, s) [1].
+    e_ll, e_ls, e_ss : float or array_like
+        Coefficients of restitution of the pairs (l, l), (l, s) and (s, s) [1].
+    dimension : {2, 3}
+        d: 2 for disks, 3 for spheres.
+
+    Returns
+    -------
+    C1 : float or ndarray
+        Coefficient of the intruder-intruder dissipation, 0 in the tracer limit [1].
+    C2 : float or ndarray
+        Coefficient of the inelastic intruder-bed dissipation [1].
+    C3 : float or ndarray
+        Coefficient of the intruder-bed energy exchange [1].
+    C4 : float or ndarray
+        Coefficient of the bed-bed dissipation, <= 0 [1].
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     d = dimension
     R_sl = 1.0 / np.asarray(size_ratio, dtype=float)
@@ -72,7 +114,27 @@ def gratio_coefficients(phi_l, phi_s, size_ratio, mass_ratio, chi_ll, chi_ls, ch
 
 
 def gratio_residual(T_ratio, C1, C2, C3, C4, mass_ratio):
-    """Left-hand side of eq. (Gratio) at R_T = ``T_ratio``; zero at the solution."""
+    """Left-hand side of eq. (Gratio) at R_T = ``T_ratio``; zero at the solution.
+
+    Parameters
+    ----------
+    T_ratio : float or array_like
+        R_T = T_l/T_s, the trial temperature ratio [1].
+    C1, C2, C3, C4 : float or array_like
+        The coefficients of eq. (Gratio), as from :func:`gratio_coefficients` [1].
+    mass_ratio : float or array_like
+        m_l/m_s, intruder over bed-particle mass [1].
+
+    Returns
+    -------
+    float or ndarray
+        The residual [1]: > 0 above the solution, < 0 below it.
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
+    """
     R = np.asarray(T_ratio, dtype=float)
     Y = np.sqrt(1.0 + R / mass_ratio)
     return C1 * R**1.5 + C2 * Y**3 + C3 * Y * (R - 1.0) + C4
@@ -110,6 +172,23 @@ def gratio_cubic_root(C2, C3, C4, mass_ratio):
 
     The largest real root y of a y^3 + b y + c (a = C2 + C3 m_l/m_s, b = -C3 (1 + m_l/m_s), c = C4), by
     :func:`_cubic_largest_root`. Returns R_T = (y^2 - 1) m_l/m_s, of the broadcast shape.
+
+    Parameters
+    ----------
+    C2, C3, C4 : float or array_like
+        The coefficients of eq. (Gratio), as from :func:`gratio_coefficients` [1].
+    mass_ratio : float or array_like
+        m_l/m_s, intruder over bed-particle mass [1].
+
+    Returns
+    -------
+    ndarray
+        R_T = T_l/T_s [1], of the broadcast shape of the inputs.
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     shape, (C2, C3, C4, m) = _flat(C2, C3, C4, mass_ratio)
     y = _cubic_largest_root(C2 + C3 * m, -C3 * (1.0 + m), C4)
@@ -132,6 +211,30 @@ def temperature_ratio(C1, C2, C3, C4, mass_ratio, *, max_iter=60):
 
     Returns a float array of the broadcast shape, converged to round-off. Points whose coefficients are not
     finite give NaN.
+
+    Parameters
+    ----------
+    C1, C2, C3, C4 : float or array_like
+        The coefficients of eq. (Gratio), as from :func:`gratio_coefficients` [1].
+    mass_ratio : float or array_like
+        m_l/m_s, intruder over bed-particle mass [1].
+    max_iter : int, optional
+        Most Newton steps taken (default 60); not reached in practice (6 at most on the whole domain).
+
+    Returns
+    -------
+    ndarray
+        R_T = T_l/T_s [1], of the broadcast shape of the inputs; exactly 1 where all collisions are elastic.
+
+    Notes
+    -----
+    The solver (bounds, Newton steps in s = y - 1, convergence) is described in the Notes of
+    :mod:`bnp.physics.temperature`.
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     shape, (C1, C2, C3, C4, m) = _flat(C1, C2, C3, C4, mass_ratio)
     # all collisions elastic (C1 = C2 = C4 = 0): eq. (Gratio) is C3 y (R_T - 1) = 0, whose root is exactly 1

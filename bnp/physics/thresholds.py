@@ -2,7 +2,7 @@
 
 At a threshold F = 0 (eq. SegCrit), T_l/T_s = (m_l/m_s)/(Z_l/Z_s), so (m_s/m_l)(T_l/T_s) = 1/Z_r with Z_r = Z_l/Z_s,
 which does not depend on the masses; y^2 = 1 + 1/Z_r is fixed. Eq. (Gratio) multiplied by (1 + m)^2,
-m = m_l/m_s, then becomes the quadratic "in m_l/m_s" that Section IV mentions:
+m = m_l/m_s, then becomes the quadratic "in m_l/m_s" that Section IV of the paper [1]_ mentions::
 
     Q(m) = A m^2 + B m + C = 0,   with  K = A1 + C4,  A1 = 2^(d-1)(1 - e_ll^2) phi_l R_sl^d chi_ll Z_r^(-3/2),
                                          a2 = sqrt2 (1 - e_ls^2) P y^3,  a3 = 2 sqrt2 (1 + e_ls) P y,
@@ -16,6 +16,11 @@ d = 2 and 3, separate e_ij. With T_l = T_s (equipartition) the threshold is m = 
 
 The fold (disc = 0, R_rho1 = R_rho2) as a function of the size ratio is the critical size ratio above which no
 RBNP window exists; :func:`critical_size_ratio` finds it to full precision with a vectorised bracketing solver.
+
+References
+----------
+.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+   the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 
 from __future__ import annotations
@@ -34,7 +39,39 @@ SIZE_RATIO_SEARCH = np.geomspace(1.0, 1e6, 481)
 
 
 def threshold_quadratic(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension=3):
-    """``(A, B, C, Z_ratio)`` of Q(m) = A m^2 + B m + C (module docstring)."""
+    """``(A, B, C, Z_ratio)`` of Q(m) = A m^2 + B m + C (module docstring).
+
+    Eq. (SegCrit) with eq. (Gratio): the quadratic in m = m_l/m_s whose roots are the thresholds.
+
+    Parameters
+    ----------
+    e_ll, e_ls, e_ss : float or array_like
+        Coefficients of restitution of intruder-intruder, intruder-bed and bed-bed collisions [1].
+    phi : float or array_like
+        Total volume fraction phi = phi_l + phi_s (area fraction for disks) [1].
+    phi_ratio : float or array_like
+        phi_l/phi_s, intruder over bed-particle volume fraction [1].
+    size_ratio : float or array_like
+        R = r_l/r_s, intruder over bed-particle radius [1].
+    dimension : {3, 2}, optional
+        d: 3 for spheres (default), 2 for disks.
+
+    Returns
+    -------
+    A : ndarray
+        Coefficient of m^2 [1].
+    B : ndarray
+        Coefficient of m [1].
+    C : ndarray
+        Constant term [1].
+    Z_ratio : ndarray
+        Z_r = Z_l/Z_s, which does not depend on the masses [1].
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
+    """
     d = dimension
     R = np.asarray(size_ratio, dtype=float)
     phi_l, phi_s = species_volume_fractions(phi, phi_ratio)
@@ -76,6 +113,33 @@ def mass_ratio_thresholds(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimensio
     """Exact thresholds ``(m1, m2)`` in m_l/m_s: rises below m1, sinks between, rises above m2; NaN where absent.
 
     Divide by size_ratio**d for R_rho1, R_rho2. With ``equipartition`` (T_l = T_s) m1 = Z_l/Z_s and m2 = NaN.
+
+    Parameters
+    ----------
+    e_ll, e_ls, e_ss : float or array_like
+        Coefficients of restitution of intruder-intruder, intruder-bed and bed-bed collisions [1].
+    phi : float or array_like
+        Total volume fraction phi = phi_l + phi_s (area fraction for disks) [1].
+    phi_ratio : float or array_like
+        phi_l/phi_s, intruder over bed-particle volume fraction [1].
+    size_ratio : float or array_like
+        R = r_l/r_s, intruder over bed-particle radius [1].
+    dimension : {3, 2}, optional
+        d: 3 for spheres (default), 2 for disks.
+    equipartition : bool, optional
+        If true, T_l = T_s instead of eq. (Gratio) (default false).
+
+    Returns
+    -------
+    m1 : ndarray
+        R_rho1 R^d, the threshold in m_l/m_s where the intruder starts to sink; NaN where absent [1].
+    m2 : ndarray
+        R_rho2 R^d, the threshold in m_l/m_s where it rises again; NaN where absent [1].
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     A, B, C, Zr = threshold_quadratic(e_ll, e_ls, e_ss, phi, phi_ratio, size_ratio, dimension)
     if equipartition:
@@ -97,6 +161,33 @@ def critical_size_ratio(e, phi, phi_ratio, dimension=3, e_ll=None, e_ls=None, e_
     R_rho1 exists) to < 0, then the bracket is refined with ``scipy.optimize.elementwise.find_root`` to full
     precision. +inf where the window is still open at r_l/r_s = 1e6 (e = 1, equipartition: it never closes);
     NaN where no window exists at any size ratio >= 1.
+
+    Parameters
+    ----------
+    e : float or array_like
+        The common coefficient of restitution [1].
+    phi : float or array_like
+        Total volume fraction phi = phi_l + phi_s (area fraction for disks) [1].
+    phi_ratio : float or array_like
+        phi_l/phi_s, intruder over bed-particle volume fraction [1].
+    dimension : {3, 2}, optional
+        d: 3 for spheres (default), 2 for disks.
+    e_ll, e_ls, e_ss : float or array_like, optional
+        Coefficients of restitution of intruder-intruder, intruder-bed and bed-bed collisions; ``None``
+        (default) means ``e`` [1].
+    equipartition : bool, optional
+        If true, T_l = T_s instead of eq. (Gratio) (default false).
+
+    Returns
+    -------
+    ndarray
+        The critical r_l/r_s [1], of the broadcast shape of the inputs; +inf where the window is still open at
+        1e6, NaN where there is none.
+
+    References
+    ----------
+    Section IV of M. Alam, L. Trujillo and H. J. Herrmann, J. Stat. Phys. 124, 587-623 (2006);
+    arXiv:0802.0063.
     """
     e_ll, e_ls, e_ss = restitution_pairs(e, e_ll, e_ls, e_ss)
     args = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (e_ll, e_ls, e_ss, phi, phi_ratio)))
