@@ -1,6 +1,6 @@
 """bnp: the kinetic theory of (reverse) Brazil-nut segregation of Alam, Trujillo & Herrmann (2006) as a tool.
 
-The package is layered by role; each layer imports only the ones below it:
+The package is layered by role; each layer imports only the layers listed before it:
 
 - :mod:`bnp.physics`: the paper's equations as pure array functions (no I/O, no metadata);
 - :mod:`bnp.defaults`, :mod:`bnp.variables`, :mod:`bnp.validation`, :mod:`bnp.provenance`, :mod:`bnp.model`:
@@ -14,19 +14,15 @@ The package is layered by role; each layer imports only the ones below it:
 The public functions below are imported when first used, so ``import bnp`` stays light.
 """
 
-import importlib
-
 import lazy_loader
 
 from .defaults import MODEL_VERSION, __version__
 
-#: modules that moved into a subpackage, still reachable as attributes (``bnp.grid.study_dataset``)
-MOVED = {"grid": "bnp.cube.grid", "compare": "bnp.analysis.compare"}
-
-_getattr, __dir__, __all__ = lazy_loader.attach(
+# ``grid`` and ``compare`` are the names of bnp.cube.grid and bnp.analysis.compare before they moved
+__getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
     submodules=["physics", "cube", "analysis", "workflow", "plots", "report", "model", "variables", "validation",
-                "defaults", "provenance"],
+                "defaults", "provenance", "cli", "grid", "compare"],
     submod_attrs={
         "model": ["evaluate"],
         "cube.spec": ["load_spec"],
@@ -37,9 +33,3 @@ _getattr, __dir__, __all__ = lazy_loader.attach(
     },
 )
 __all__ = [*__all__, "MODEL_VERSION", "__version__"]
-
-
-def __getattr__(name):
-    if name in MOVED:
-        return importlib.import_module(MOVED[name])
-    return _getattr(name)

@@ -5,13 +5,16 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .defaults import MODEL_DEFAULTS, SHAKING_DEFAULTS, TRACER_PHI_RATIO, __version__
+from .defaults import MODEL_DEFAULTS, SHAKING_DEFAULTS, THRESHOLD_DEFAULTS, TRACER_PHI_RATIO, __version__
 
-__all__ = ["FLAGS", "POINT_DEFAULTS", "threading_is_main", "UsageError", "STORE_HELP", "CUBE_HELP",
+__all__ = ["COMMAND_FLAGS", "FLAGS", "POINT_DEFAULTS", "threading_is_main", "UsageError", "STORE_HELP", "CUBE_HELP",
            "build_parser", "flag_message", "main"]
 
 #: library parameters -> the options that set them, where the names differ (else ``--NAME``)
-FLAGS = {"variables": "--var", "path": "-o", "density_ratio, mass_ratio": "--density-ratio/--mass-ratio"}
+FLAGS = {"variables": "--var", "path": "-o", "density_ratio, mass_ratio": "--density-ratio, --mass-ratio"}
+#: per command, parameters set by another option than their own (``bnp compare`` takes them from ``--assume``)
+COMMAND_FLAGS = {"compare": {**{name: f"--assume {name}" for name in ("e", "phi", "phi_ratio", "size_ratio",
+                                                                    "density_ratio")}, "path": "--plot"}}
 #: the point ``bnp point`` evaluates by default: Fig. 4 at rho_l = rho_s
 POINT_DEFAULTS = {"e": 0.95, "phi": 0.5, "phi_ratio": TRACER_PHI_RATIO, "size_ratio": 2.5}
 
@@ -103,7 +106,8 @@ def _query(args) -> int:
         subset.load().to_netcdf(args.output)
         print(args.output)
         return 0
-    text = to_table(subset.load()) if args.format == "table" else to_csv(subset.load())
+    text = to_table(subset.load(), more="--format csv -o FILE writes them all") if args.format == "table" \
+        else to_csv(subset.load())
     if args.output:
         with open(args.output, "w", encoding="utf-8") as fh:
             fh.write(text if text.endswith("\n") else text + "\n")
@@ -239,9 +243,12 @@ def _add_store_commands(sub):
 def _add_thresholds(sub):
     p = sub.add_parser("thresholds", help="where the intruder switches between rising and sinking, from a cube")
     p.add_argument("cube", help=CUBE_HELP)
-    p.add_argument("--along", default="density_ratio", help="the axis to search along (default: density_ratio)")
-    p.add_argument("--var", default="F_net", help="the variable whose crossings to find (default: F_net)")
-    p.add_argument("--level", type=float, default=0.0, help="the crossing level (default 0; e.g. T_ratio at 1)")
+    p.add_argument("--along", default=THRESHOLD_DEFAULTS["along"],
+                   help=f"the axis to search along (default: {THRESHOLD_DEFAULTS['along']})")
+    p.add_argument("--var", default=THRESHOLD_DEFAULTS["var"],
+                   help=f"the variable whose crossings to find (default: {THRESHOLD_DEFAULTS['var']})")
+    p.add_argument("--level", type=float, default=THRESHOLD_DEFAULTS["level"],
+                   help=f"the crossing level (default {THRESHOLD_DEFAULTS['level']:g}; e.g. T_ratio at 1)")
     p.add_argument("-o", "--output", metavar="OUT", help="netCDF file to write (default: beside the cube)")
     p.add_argument("--quiet", action="store_true", help="print only the output path")
     p.add_argument("--store", help=STORE_HELP)
@@ -303,13 +310,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def flag_message(exc) -> str:
+def flag_message(exc, command: str = "") -> str:
     """An error of the library in the command line's words.
 
     Parameters
     ----------
     exc : Exception
         A ``ValueError``; a :class:`bnp.validation.ParameterError` names its parameter by the option that set it.
+    command : str, optional
+        The subcommand, for parameters that it sets through another option (:data:`COMMAND_FLAGS`).
 
     Returns
     -------
@@ -318,7 +327,9 @@ def flag_message(exc) -> str:
     from .validation import ParameterError
 
     if isinstance(exc, ParameterError):
-        return exc.for_flag(FLAGS.get(exc.parameter, f"--{exc.parameter.replace('_', '-')}"))
+        flag = COMMAND_FLAGS.get(command, {}).get(exc.parameter) or FLAGS.get(exc.parameter) or \
+            f"--{exc.parameter.replace('_', '-')}"
+        return exc.for_flag(flag)
     return str(exc)
 
 
@@ -364,7 +375,7 @@ def main(argv=None) -> int:
     except (ValueError, UsageError) as exc:
         if args.debug:
             raise
-        print(f"bnp {args.command}: {flag_message(exc)}", file=sys.stderr)
+        print(f"bnp {args.command}: {flag_message(exc, args.command)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         detail = f": {exc.args[0]}" if exc.args else ""

@@ -40,6 +40,9 @@ RECORDED_ONLY = ("frequency",)
 #: the separate restitution coefficients; each defaults to ``e``
 PAIR_RESTITUTION = ("e_ll", "e_ls", "e_ss")
 
+#: what ``bnp thresholds`` and a thresholds step search by default: F_net through 0 along the density ratio
+THRESHOLD_DEFAULTS = {"along": "density_ratio", "var": "F_net", "level": 0.0}
+
 #: the model options every cube records in its attributes (and :func:`options_from_attrs` reads back)
 MODEL_ATTRS = ("dimension", "temperature", "drag_prefactor", "Gamma", "amplitude_ratio", "bed_height")
 #: how a cube records that a pair restitution coefficient is ``e`` itself

@@ -21,10 +21,13 @@ import xarray as xr
 from .analysis.observations import Table, load_table
 from .analysis.thresholds import exact_thresholds
 from .cube.query import select
+from .defaults import TRACER_PHI_RATIO
 from .validation import ParameterError
 
-__all__ = ["opts", "label", "is_log", "lines", "phase_diagram", "layout", "save", "observations_on_thresholds"]
+__all__ = ["OBSERVATION_CURVES", "SIGNED_UNITS", "COLORS", "opts", "label", "is_log", "lines", "phase_diagram", "layout", "save", "observations_on_thresholds"]
 
+#: the model curves :func:`observations_on_thresholds` draws where e, phi, phi_ratio are not assumed (Fig. 4's)
+OBSERVATION_CURVES = {"e": 0.95, "phi": 0.5, "phi_ratio": TRACER_PHI_RATIO}
 SIGNED_UNITS = ("m_s g", "A omega")      # forces and velocities: a zero line by default
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"]
 
@@ -118,8 +121,8 @@ def is_log(values) -> bool:
     return bool(np.std(np.diff(np.log(np.sort(v)))) < np.std(np.diff(np.sort(v))) / v.mean())
 
 
-def _select(ds, sel):
-    return select(ds, sel, "nearest", ignore_absent=True)[0]
+def _select(ds, sel, ignore_absent=False):
+    return select(ds, sel, "nearest", ignore_absent=ignore_absent)[0]
 
 
 def _curve_data(ds, x, y):
@@ -129,14 +132,14 @@ def _curve_data(ds, x, y):
         return ds[x].values, da.transpose(base, ...).values
     extra = [d for d in da.dims if d != x]
     if extra:
-        raise ParameterError("y", y, f"still varies along {', '.join(extra)}: select a value of it (sel) or draw "
-                                     f"one curve per value (by)")
+        raise ParameterError("y", y, f"still varies along {', '.join(extra)}: fix it with sel, or draw one "
+                                     f"curve per value with by")
     return ds[x].values, da.values
 
 
 def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = None, title: str = "",
           thresholds: xr.Dataset | None = None, logx: bool | None = None, logy: bool | None = None,
-          hline="auto", ylabel: str | None = None, ylim=None):
+          hline="auto", ylabel: str | None = None, ylim=None, ignore_absent: bool = False):
     """Curves of one or several variables of a cube against one axis.
 
     Parameters
@@ -163,6 +166,9 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
         The vertical axis' label (default: from the metadata).
     ylim : tuple, optional
         The vertical range.
+    ignore_absent : bool, optional
+        Skip names of ``sel`` that are neither dimensions nor scalar coordinates of ``ds`` (a selection shared by
+        the panels of several cubes); by default they are an error.
 
     Returns
     -------
@@ -182,7 +188,7 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
         raise ParameterError("x", x, f"not an axis of the cube; allowed {', '.join(ds.dims)}")
     if by is not None and by not in ds.dims:
         raise ParameterError("by", by, f"not an axis of the cube; allowed {', '.join(d for d in ds.dims if d != x)}")
-    ds = _select(ds, sel)
+    ds = _select(ds, sel, ignore_absent)
     groups = [(None, ds)] if by is None else [(float(v), ds.sel({by: v})) for v in ds[by].values]
     xdim = hv.Dimension(x, label=label(ds[x]))
     ydim = hv.Dimension("value", label=ylabel or (label(ds[ys[0]]) if len(ys) == 1 else
@@ -219,7 +225,7 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
 
 
 def _threshold_values(thr, sel):
-    t = _select(thr, {k: v for k, v in (sel or {}).items() if k in thr.dims})
+    t = _select(thr, {k: v for k, v in (sel or {}).items() if k in thr.dims}, ignore_absent=True)
     vals = np.ravel(t["threshold"].values)
     return sorted(set(float(v) for v in vals[np.isfinite(vals)]))
 
@@ -356,7 +362,7 @@ def observations_on_thresholds(table, assume: dict, path) -> Path:
         An observation table (:func:`bnp.analysis.observations.load_table`).
     assume : dict
         Name -> list of values, as for :func:`bnp.analysis.compare.compare`; the curves are drawn at the first
-        value of e, phi and phi_ratio (0.95, 0.5 and 1e-8 where not assumed).
+        value of e, phi and phi_ratio (:data:`OBSERVATION_CURVES` where not assumed).
     path : str or path-like
         ``.png`` or ``.html``.
 
@@ -367,9 +373,7 @@ def observations_on_thresholds(table, assume: dict, path) -> Path:
     """
     hv = _hv()
     table = table if isinstance(table, Table) else load_table(table)
-    e = assume.get("e", [0.95])[0]
-    phi = assume.get("phi", [0.5])[0]
-    q = assume.get("phi_ratio", [1e-8])[0]
+    e, phi, q = (assume.get(k, [v])[0] for k, v in OBSERVATION_CURVES.items())
     sizes = np.geomspace(1.0, 100.0, 300)
     t = exact_thresholds(e=e, phi=phi, phi_ratio=q, size_ratio=sizes)
     xdim = hv.Dimension("size_ratio", label="size ratio r_l/r_s")

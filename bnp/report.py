@@ -30,7 +30,9 @@ def claims_markdown(rows) -> str:
     str
     """
     agree = sum(r["verdict"] == "agrees" for r in rows)
-    lines = [f"{agree} of {len(rows)} claims agree with what the equations give.", "",
+    broken = sum(r["verdict"] == "could not be computed" for r in rows)
+    lines = [f"{agree} of {len(rows)} claims agree with what the equations give"
+             + (f" ({broken} could not be computed: see below)." if broken else "."), "",
              "| section | claim | printed | computed | relative difference | verdict |",
              "|---|---|---|---|---|---|"]
     for r in rows:
@@ -40,10 +42,14 @@ def claims_markdown(rows) -> str:
         lines.append(f"| {r['section']} | {r['claim']} | {r['printed'] or 'qualitative'} | {computed} | {rel} | "
                      f"{verdict} |")
     lines += ["", "## Claims that do not reproduce", ""]
-    failed = [r for r in rows if r["verdict"] == "does not agree"]
+    failed = [r for r in rows if r["verdict"] in ("does not agree", "could not be computed")]
     if not failed:
         lines.append("None.")
     for r in failed:
+        if r["verdict"] == "could not be computed":
+            lines += [f"**{r['section']}: {r['claim']}.** It could not be computed: {r['detail']}. The workflow's "
+                      f"step holds another product than the claim reads (look at the step's options).", ""]
+            continue
         what = (f"The equations give {_fmt(r['computed'], r['unit'])} ({r['detail']}), where the paper prints "
                 f"{r['printed']} ({r['rel_diff']:+.1%})." if r["printed"] is not None else
                 f"The check does not hold: {r['detail']}.")

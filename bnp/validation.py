@@ -2,7 +2,7 @@
 that names the parameter (or key), the value found and what is allowed.
 
 Library errors speak the API's language (``along='rho': ...``); :mod:`bnp.cli` turns them into the command line's
-(``--along rho: ...``) through :attr:`ParameterError.parameter`.
+(``--along rho: ...``) through ``ParameterError.parameter``.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ RANGES = {
     "frequency": (lambda x: (x > 0) & np.isfinite(x), "0 < frequency < inf"),
 }
 
+#: option -> its allowed choices
 OPTIONS = {
     "dimension": (2, 3),
     "temperature": ("barrat-trizac", "equipartition"),
@@ -56,16 +57,18 @@ class ParameterError(ValueError):
 
     Notes
     -----
-    ``str(error)`` is ``"parameter=value: detail"`` (or ``text``); :meth:`for_flag` gives the command line's
-    ``"--flag value: detail"``.
+    ``str(error)`` is ``"parameter=value: detail"``, ``"parameter: NAME=VALUE: detail"`` for an item of a mapping
+    such as ``sel``, or ``text``; :meth:`for_flag` gives the command line's ``"--flag value: detail"``.
     """
 
     def __init__(self, parameter: str, value, detail: str, text: str | None = None):
         self.parameter, self.value, self.detail, self.text = parameter, value, detail, text
-        super().__init__(text or f"{parameter}={self._shown()}: {detail}")
+        super().__init__(text or self._default_text())
 
-    def _shown(self) -> str:
-        return self.value if isinstance(self.value, str) and "=" in self.value else repr(self.value)
+    def _default_text(self) -> str:
+        if isinstance(self.value, str) and "=" in self.value:     # an item of a mapping: sel: e=5: ...
+            return f"{self.parameter}: {self.value}: {self.detail}"
+        return f"{self.parameter}={self.value!r}: {self.detail}"
 
     def for_flag(self, flag: str) -> str:
         """The message in the command line's words.
@@ -78,10 +81,13 @@ class ParameterError(ValueError):
         Returns
         -------
         str
-            ``"FLAG VALUE: detail"``, or the message itself where it was given whole (``text``).
+            ``"FLAG VALUE: detail"``; where the message was given whole, ``"FLAG: text"``, or the text with its
+            leading ``"parameter: "`` replaced by the flag.
         """
+        if self.text and self.text.startswith(f"{self.parameter}: "):
+            return flag + self.text[len(self.parameter):]
         if self.text:
-            return self.text
+            return f"{flag}: {self.text}"
         value = self.value if isinstance(self.value, str) else f"{self.value:g}" if is_number(self.value) \
             else str(self.value)
         return f"{flag} {value}: {self.detail}"
@@ -103,10 +109,10 @@ def is_number(x) -> bool:
 
 
 def check_keys(where: str, table: dict, allowed, required=(), problems: list[str] | None = None,
-               what: str = "key") -> list[str]:
+               what: str = "key", owner: str = "") -> list[str]:
     """Report the unknown and the missing keys of a TOML table, one line each.
 
-    The one key checker of specs, workflows and observation tables.
+    The one key checker of specs, workflows, workflow steps and observation tables.
 
     Parameters
     ----------
@@ -116,13 +122,16 @@ def check_keys(where: str, table: dict, allowed, required=(), problems: list[str
     table : dict
         The table read from TOML.
     allowed : iterable of str
-        Every key the table may hold (the required ones included or not).
+        Every key the table may hold besides the required ones, listed in messages in this order (a set is
+        listed sorted).
     required : iterable of str, optional
         Keys the table must hold.
     problems : list of str, optional
         A list to append to (created if not given).
     what : str, optional
         What a key is called in the messages (``"key"``, ``"axis"``, ``"column"``).
+    owner : str, optional
+        What needs the required keys, for the message (``"a run step"``: ``missing; a run step needs it``).
 
     Returns
     -------
@@ -130,12 +139,13 @@ def check_keys(where: str, table: dict, allowed, required=(), problems: list[str
         ``problems`` with one line per unknown key (``WHERE.KEY: unknown key; allowed ...``) and per missing one.
     """
     problems = [] if problems is None else problems
-    allowed = set(allowed) | set(required)
+    ordered = lambda keys: sorted(keys) if isinstance(keys, (set, frozenset)) else list(keys)
+    allowed = list(dict.fromkeys([*ordered(required), *ordered(allowed)]))
     prefix = where if not where or where.endswith((" ", ":")) else f"{where}."
-    for key in sorted(set(table) - allowed, key=str):
-        problems.append(f"{prefix}{key}: unknown {what}; allowed {', '.join(sorted(allowed))}")
-    for key in [k for k in required if k not in table]:
-        problems.append(f"{prefix}{key}: missing; required")
+    for key in [k for k in table if k not in allowed]:
+        problems.append(f"{prefix}{key}: unknown {what}; allowed {', '.join(allowed)}")
+    for key in [k for k in ordered(required) if k not in table]:
+        problems.append(f"{prefix}{key}: missing; {owner + ' needs it' if owner else 'required'}")
     return problems
 
 

@@ -15,6 +15,7 @@ extensions = [
 ]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build"]
+templates_path = ["_templates"]
 myst_heading_anchors = 3
 
 autosummary_generate = True
@@ -23,11 +24,13 @@ autodoc_typehints = "none"
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 # every public function and class states its parameters and what it returns (warnings are errors in CI)
-numpydoc_validation_checks = {"GL08", "PR01", "PR02", "PR03", "PR04", "PR05", "RT02"}
+numpydoc_validation_checks = {"GL08", "PR01", "PR02", "PR03", "PR04", "PR05", "RT01", "RT02"}
 numpydoc_validation_exclude = {r"\.__init__$", r"\._[a-z]"}
 numpydoc_xref_param_type = False
 
 
 html_theme = "alabaster"
+html_theme_options = {"page_width": "1240px", "sidebar_width": "230px"}
 html_title = f"bnp {release}"
-nitpicky = False
+# every cross-reference must resolve (CI builds with -W)
+nitpicky = True

@@ -1,6 +1,7 @@
 """The bnp command line: what a user types and reads."""
 
 import subprocess
+from pathlib import Path
 import sys
 
 import pytest
@@ -101,3 +102,17 @@ def test_python_m_bnp_works(tmp_path):
     r = subprocess.run([sys.executable, "-m", "bnp", "point", "--mass-ratio", "10", "--size-ratio", "2.5"],
                        capture_output=True, text=True, check=True)
     assert "F_net" in r.stdout and "m_s g" in r.stdout
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["point", "--e", "1.5"], "bnp point: --e: e = 1.5 is outside the allowed range 0 <= e <= 1"),
+    (["point", "--density-ratio", "1", "--mass-ratio", "10"], "bnp point: --density-ratio, --mass-ratio: both given"),
+    (["compare", "data/literature-thresholds.csv"], "bnp compare: --assume e, phi, phi_ratio: "),
+    (["compare", "data/literature-thresholds.csv", "--assume", "e=2,phi=0.5,phi_ratio=1e-8"],
+     "bnp compare: --assume e: e = 2.0 is outside the allowed range"),
+])
+def test_library_errors_are_shown_under_the_option_that_set_the_parameter(capsys, argv, words):
+    root = Path(__file__).resolve().parents[1]
+    argv = [str(root / a) if a.startswith("data/") else a for a in argv]
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and err.startswith(words) and len(err.strip().splitlines()) == 1, err

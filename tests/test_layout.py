@@ -15,8 +15,8 @@ PACKAGE = ROOT / "bnp"
 LAYERS = {
     "bnp.physics": 1,
     "bnp.defaults": 2, "bnp.variables": 2, "bnp.validation": 2, "bnp.provenance": 2, "bnp.model": 2,
-    "bnp.cube": 3,
-    "bnp.analysis": 4,
+    "bnp.cube": 3, "bnp.grid": 3,
+    "bnp.analysis": 4, "bnp.compare": 4,
     "bnp.plots": 5, "bnp.report": 5,
     "bnp.workflow": 6,
     "bnp.cli": 7, "bnp.__main__": 7,
@@ -133,3 +133,22 @@ def test_the_public_names_of_the_readme_resolve():
                  "open_cube", "study_dataset", "MODEL_VERSION", "__version__"):
         assert getattr(bnp, name) is not None
     assert bnp.grid.study_dataset is bnp.study_dataset and callable(bnp.compare.compare)
+    code = ("import bnp.grid, bnp.compare; from bnp.grid import study_dataset; from bnp.compare import compare; "
+            "import bnp.cube.grid, bnp.analysis.compare; "
+            "assert bnp.grid is bnp.cube.grid and bnp.compare is bnp.analysis.compare; print('ok')")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.strip() == "ok", r.stderr
+
+
+@pytest.mark.parametrize("name, path", [(n, p) for n, p in modules() if p.name != "__init__.py"],
+                         ids=lambda x: str(x) if isinstance(x, str) else "")
+def test_every_public_function_and_class_is_in_its_modules_all(name, path):
+    """``__all__`` decides what the API reference shows: a new public function must join it."""
+    tree = ast.parse(path.read_text())
+    declared = next((ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
+                     and any(getattr(t, "id", None) == "__all__" for t in n.targets)), None)
+    public = [n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef)) and not n.name.startswith("_")]
+    if declared is None:
+        assert not public, f"{name} defines {public} but has no __all__"
+    else:
+        assert set(public) <= set(declared), f"{name}: {sorted(set(public) - set(declared))} not in __all__"

@@ -4,3 +4,7 @@ paper's claims (:mod:`~bnp.analysis.claims`), and small curve tools shared by th
 
 Depends on :mod:`bnp.cube` and the layers below it only; nothing here draws or reports.
 """
+
+import lazy_loader
+
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submodules=["thresholds", "observations", "compare", "claims", "tools"])

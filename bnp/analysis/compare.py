@@ -19,13 +19,14 @@ import numpy as np
 
 from ..model import evaluate
 from ..validation import ParameterError
-from .observations import Table, load_table
+from .observations import OPTIONAL, Table, load_table
 from .thresholds import exact_thresholds
 from .tools import interior_peak, printed_precision
 
 __all__ = ["ASSUMABLE", "SAMPLES", "parse_assumptions", "CHECKS", "compare", "summary", "to_frame", "write"]
 
-ASSUMABLE = ("e", "phi", "phi_ratio", "size_ratio", "density_ratio")
+#: the quantities a comparison may assume where a table does not give them
+ASSUMABLE = (*OPTIONAL, "size_ratio", "density_ratio")
 SAMPLES = 9
 
 
@@ -196,14 +197,16 @@ def compare(table, assume: dict | None = None) -> list[dict]:
     Raises
     ------
     bnp.validation.ParameterError
-        For parameter ``assume``, naming every quantity that is neither in the table nor assumed.
+        For parameter ``assume``, naming at once every quantity that is neither in the table nor assumed.
     """
     table = table if isinstance(table, Table) else load_table(table)
     assume = {k: list(np.atleast_1d(v)) for k, v in (assume or {}).items()}
-    for name in ("e", "phi", "phi_ratio"):
-        if name not in assume and any(r.get(name) is None for r in table.rows):
-            raise ParameterError("assume", name, f"{table.path} does not give {name}; assume it (a list sweeps it)")
-    names = [n for n in ("e", "phi", "phi_ratio") if n in assume]
+    missing = [n for n in OPTIONAL if n not in assume and any(r.get(n) is None for r in table.rows)]
+    if missing:
+        raise ParameterError("assume", ", ".join(missing), f"{table.path} does not give {', '.join(missing)}; "
+                                                            f"assume {'it' if len(missing) == 1 else 'them'} "
+                                                            f"(a list sweeps it)")
+    names = [n for n in OPTIONAL if n in assume]
     extra = {k: v for k, v in assume.items() if k in ("size_ratio", "density_ratio")}
     extra_names = list(extra)
     results = []
@@ -211,7 +214,7 @@ def compare(table, assume: dict | None = None) -> list[dict]:
         for combo in itertools.product(*(assume[n] for n in names), *(extra[n] for n in extra_names)):
             p = dict(zip(names, combo[:len(names)]))
             assumed_axes = dict(zip(extra_names, combo[len(names):]))
-            p.update({n: row[n] for n in ("e", "phi", "phi_ratio") if row.get(n) is not None})
+            p.update({n: row[n] for n in OPTIONAL if row.get(n) is not None})
             notes: list[str] = []
             sizes = _axis(row, "size_ratio", assumed_axes, notes)
             along_density = (table.kind == "threshold" and row["quantity"] == "density_ratio") or \
@@ -224,7 +227,7 @@ def compare(table, assume: dict | None = None) -> list[dict]:
             else:
                 densities = _axis(row, "density_ratio", assumed_axes, notes)
             result = {"table": table.path.name, "id": row["id"], "kind": table.kind, "precision": row["precision"],
-                      **{k: p[k] for k in ("e", "phi", "phi_ratio")},
+                      **{k: p[k] for k in OPTIONAL},
                       "observed": _observed_text(table.kind, row), "value_observed": row.get("value")}
             if sizes is None or densities is None:
                 missing = "size ratio" if sizes is None else "density ratio"
@@ -274,7 +277,7 @@ def summary(results) -> str:
         agree = [r for r in rs if r["verdict"] == "agrees"]
         where = ""
         if agree and len(agree) < len(rs):
-            keys = ("e", "phi", "phi_ratio") + tuple(k for k in rs[0] if k.startswith("assumed_"))
+            keys = OPTIONAL + tuple(k for k in rs[0] if k.startswith("assumed_"))
             where = " (agrees for " + "; ".join(
                 ", ".join(f"{k.removeprefix('assumed_')}={r[k]:g}" for k in keys) for r in agree[:6]) + \
                 (" ..." if len(agree) > 6 else "") + ")"

@@ -32,7 +32,9 @@ __all__ = ["RANGES", "COMMON", "OPTIONAL", "KINDS", "PRECISIONS", "REQUIRED_NUMB
 
 RANGES = ("size_ratio_min", "size_ratio_max", "density_ratio_min", "density_ratio_max")
 COMMON = ("id", "precision", "note")
+#: the conditions a row may give (else a comparison must assume them)
 OPTIONAL = ("e", "phi", "phi_ratio")
+#: table kinds -> their own columns (a tuple of allowed words, or None for a number)
 KINDS = {
     "regime": {"observed": ("rises", "sinks", "no motion")},
     "threshold": {"quantity": ("density_ratio", "size_ratio"), "value": None,
@@ -156,8 +158,9 @@ def _check_source(meta, meta_path, problems):
 
 def _check_header(header, kind, columns, path, meta_path, problems):
     expected = set(COMMON) | set(KINDS[kind]) | set(RANGES)
-    check_keys(f"{path}: column ", dict.fromkeys(header), expected | set(OPTIONAL), required=sorted(expected),
-               problems=problems, what=f"column for a {kind} table")
+    required = [*COMMON, *KINDS[kind], *RANGES]
+    check_keys(f"{path}: column ", dict.fromkeys(header), OPTIONAL, required, problems,
+               what=f"column for a {kind} table", owner=f"a {kind} table")
     for name in header:
         if name in expected | set(OPTIONAL) and (name not in columns or "units" not in columns[name]
                                                  or "description" not in columns[name]):

@@ -19,7 +19,8 @@ import xarray as xr
 from scipy.optimize import elementwise
 
 from ..cube.store import open_cube
-from ..defaults import (AXES, MODEL_ATTRS, MODEL_DEFAULTS, RATIO_AXES, __version__, options_from_attrs)
+from ..defaults import (AXES, MODEL_ATTRS, MODEL_DEFAULTS, RATIO_AXES, THRESHOLD_DEFAULTS, __version__,
+                        options_from_attrs)
 from ..physics import thresholds as exact
 from ..physics.model import OUTPUTS, evaluate_arrays, restitution_pairs
 from ..provenance import PAPER, now_utc
@@ -187,10 +188,11 @@ def _crossings_in_batches(data: xr.DataArray, n_along: int, level: float):
     return np.concatenate(found), np.concatenate(direction)
 
 
-def thresholds(cube, along: str = "density_ratio", var: str = "F_net", level: float = 0.0, store=None) -> xr.Dataset:
+def thresholds(cube, along: str = THRESHOLD_DEFAULTS["along"], var: str = THRESHOLD_DEFAULTS["var"],
+               level: float = THRESHOLD_DEFAULTS["level"], store=None) -> xr.Dataset:
     """Every crossing of a cube's variable through a level along one axis, each refined with the model.
 
-    Sign changes on the grid (read in bounded memory, :data:`BATCH_VALUES` at a time), each refined to round-off
+    Sign changes on the grid (read in bounded memory, :data:`~bnp.analysis.thresholds.BATCH_VALUES` at a time), each refined to round-off
     with the model itself (``scipy.optimize.elementwise.find_root`` on all crossings at once), so the answer does
     not depend on the grid spacing.
 

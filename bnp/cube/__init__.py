@@ -3,3 +3,7 @@
 
 Depends on :mod:`bnp.model` and the layers below it only.
 """
+
+import lazy_loader
+
+__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submodules=["spec", "grid", "store", "study", "query"])

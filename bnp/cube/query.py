@@ -50,7 +50,7 @@ def parse_selection(items) -> dict[str, float]:
 
 
 def same_value(a: float, b: float) -> bool:
-    """Whether two coordinate values are the same grid value (relative tolerance :data:`SAME_VALUE_RTOL`).
+    """Whether two coordinate values are the same grid value (relative tolerance :data:`bnp.validation.SAME_VALUE_RTOL`).
 
     Parameters
     ----------
@@ -77,7 +77,8 @@ def select(ds: xr.Dataset, sel: dict[str, float] | None, method: str = "nearest"
         ``"nearest"`` takes the nearest grid value; ``"interp"`` interpolates linearly between the neighbouring
         grid values (``xarray.Dataset.interp``) and refuses values outside the grid.
     ignore_absent : bool, optional
-        Skip names that are not coordinates of ``ds`` (for a selection shared by panels of several cubes).
+        Skip names that are neither dimensions nor scalar coordinates of ``ds`` (a selection shared by panels of
+        several cubes); by default they are an error.
 
     Returns
     -------
@@ -167,7 +168,7 @@ def _frame(ds: xr.Dataset):
     return ds.reset_coords(drop=False).to_dataframe().reset_index()
 
 
-def to_table(ds: xr.Dataset, max_rows: int = 200) -> str:
+def to_table(ds: xr.Dataset, max_rows: int = 200, more: str = "") -> str:
     """A plain text table of a (small) Dataset, one row per point.
 
     Parameters
@@ -176,6 +177,8 @@ def to_table(ds: xr.Dataset, max_rows: int = 200) -> str:
         Loaded values.
     max_rows : int, optional
         Longer results are cut with a line that says so.
+    more : str, optional
+        How to get all rows, added to that line.
 
     Returns
     -------
@@ -185,7 +188,7 @@ def to_table(ds: xr.Dataset, max_rows: int = 200) -> str:
     cut = len(df) > max_rows
     text = df.head(max_rows).to_string(index=False, float_format=lambda x: f"{x:.10g}")
     if cut:
-        text += f"\n... {len(df) - max_rows} more rows (write them all as CSV to see all {len(df)})"
+        text += f"\n... {len(df) - max_rows} more rows of {len(df)}" + (f" ({more})" if more else "")
     return text
 
 

@@ -167,8 +167,16 @@ class Spec:
             ``dimension``, ``temperature``, ``drag_prefactor``, ``e_ll``, ``e_ls``, ``e_ss``, ``Gamma``,
             ``amplitude_ratio``, ``bed_height``.
         """
-        shaking = {k: v for k, v in self.shaking.items() if k not in RECORDED_ONLY}
-        return {**self.model, **shaking}
+        return {**self.model, **self.computed_shaking()}
+
+    def computed_shaking(self) -> dict:
+        """The shaking parameters that enter the computation (all but :data:`bnp.defaults.RECORDED_ONLY`).
+
+        Returns
+        -------
+        dict
+        """
+        return {k: v for k, v in self.shaking.items() if k not in RECORDED_ONLY}
 
     def normalised(self) -> dict:
         """Everything that determines the numbers in the cube, with defaults filled in.
@@ -179,8 +187,7 @@ class Spec:
             Axes, model, the shaking parameters that enter the computation (not the recorded-only frequency),
             the variables and the model version; no title, no text.
         """
-        shaking = {k: v for k, v in self.shaking.items() if k not in RECORDED_ONLY}
-        return {"axes": {a.name: a.source for a in self.axes}, "model": self.model, "shaking": shaking,
+        return {"axes": {a.name: a.source for a in self.axes}, "model": self.model, "shaking": self.computed_shaking(),
                 "output": {"variables": list(self.variables)}, "model_version": MODEL_VERSION}
 
     @property
@@ -465,6 +472,6 @@ def load_spec(path) -> Spec:
     Raises
     ------
     SpecError
-        Every problem of the file, one line each (see :func:`parse_spec`).
+        Every problem of the file, one line each (see :func:`~bnp.cube.spec.parse_spec`).
     """
     return parse_spec(read_text(path), str(Path(path)))

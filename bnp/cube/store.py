@@ -7,7 +7,7 @@ one writing thread. The file is laid out by netCDF4 (dimensions, coordinates, va
 encoded chunks are put into it as they are (h5py's ``write_direct_chunk``) by this process alone, into the hidden
 ``.NAME.nc.partial`` in the store; only a complete, flushed file is renamed to its final name (``os.replace``,
 atomic on POSIX). The result is an ordinary netCDF4 file with the shuffle and deflate filters netCDF4 itself
-writes (:func:`_direct_targets` checks the filter pipeline before writing). Workers never open the file, which
+writes (``_direct_targets`` checks the filter pipeline before writing). Workers never open the file, which
 sidesteps the HDF5/netCDF4 locking problems of writing from several processes (xarray's own multi-process netCDF
 writes need a shared file system and a distributed lock).
 
@@ -358,11 +358,7 @@ def write_cube(template: xr.Dataset, path, attrs: dict, block_fn, *, scheduler=N
     blocks = [sl for _, sl in block_slices(first.chunks)] if first.ndim else [()]
     done = _lay_out_partial(partial, template, chunks, attrs, names, blocks, resume, say)
     todo = [sl for i, sl in enumerate(blocks) if i not in done]    # (slices are unhashable before 3.12)
-    _write_blocks(partial, names, chunks, todo, len(blocks), block_fn, scheduler,
-                  _progress_bar(progress, len(blocks), len(blocks) - len(todo), path.stem))
-    _fsync(partial)
-    os.replace(partial, path)
-    _fsync(path.parent, directory=True)
+    _write_blocks(partial, path, names, chunks, todo, len(blocks), block_fn, scheduler, progress)
     return path
 
 
@@ -394,13 +390,15 @@ def _progress_bar(progress, total, initial, desc):
     return tqdm(total=total, initial=initial, unit="block", desc=desc, file=sys.stderr, leave=False)
 
 
-def _write_blocks(partial, names, chunks, todo, total, block_fn, scheduler, bar):
-    """Compute the blocks ``todo`` on the scheduler and put their encoded chunks into ``partial`` as they come."""
-    h5 = None
+def _write_blocks(partial, path, names, chunks, todo, total, block_fn, scheduler, progress):
+    """Compute the blocks ``todo`` on the scheduler, put their encoded chunks into ``partial`` as they come, and
+    rename the complete file to ``path``."""
+    h5 = bar = None
     submit, workers, close = _submitter(scheduler)
     stop = _StopOnSignal()
     written = total - len(todo)
     try:
+        bar = _progress_bar(progress, total, written, path.stem)
         with stop:
             h5 = h5py.File(partial, "r+")
             targets = _direct_targets(h5, names, chunks)
@@ -422,6 +420,9 @@ def _write_blocks(partial, names, chunks, todo, total, block_fn, scheduler, bar)
                 written += 1
             h5.close()
             stop.check()              # a signal during the final flush still stops before the rename
+        _fsync(partial)
+        os.replace(partial, path)
+        _fsync(path.parent, directory=True)
     except KeyboardInterrupt:
         if h5 is not None and h5.id.valid:
             h5.flush()
@@ -458,7 +459,7 @@ def cube_files(store=None) -> list[Path]:
     Parameters
     ----------
     store : str or path-like, optional
-        The store folder (:func:`store_dir`).
+        The store folder (:func:`~bnp.cube.store.store_dir`).
 
     Returns
     -------
@@ -479,7 +480,7 @@ def resolve(cube, store=None) -> Path:
     cube : str or path-like
         A file, or a study name found in the store (the newest if it has several hashes).
     store : str or path-like, optional
-        The store folder (:func:`store_dir`).
+        The store folder (:func:`~bnp.cube.store.store_dir`).
 
     Returns
     -------
@@ -509,7 +510,7 @@ def open_cube(path_or_name, store=None) -> xr.Dataset:
     path_or_name : str or path-like
         A cube file, or a study name in the store.
     store : str or path-like, optional
-        The store folder (:func:`store_dir`).
+        The store folder (:func:`~bnp.cube.store.store_dir`).
 
     Returns
     -------

@@ -8,7 +8,7 @@ import sys
 from importlib import resources
 from pathlib import Path
 
-from ..defaults import MODEL_VERSION, __version__, options_to_attrs
+from ..defaults import MODEL_VERSION, RECORDED_ONLY, __version__, options_to_attrs
 from ..provenance import PAPER, now_utc, versions
 from .grid import evaluate_block, study_dataset
 from .spec import Spec, load_spec, parse_spec
@@ -79,10 +79,23 @@ def provenance(spec: Spec) -> dict:
         "model_version": MODEL_VERSION,
         "ratio_axis": spec.ratio_axis,
         **options_to_attrs(spec.model_options()),
-        "frequency": spec.shaking["frequency"],
+        **{k: spec.shaking[k] for k in RECORDED_ONLY},
     }
     attrs.update({f"version_{k}": v for k, v in versions().items()})
     return attrs
+
+
+def _recorded_only_note(path, spec) -> str:
+    """A note where a reused cube records another value of a parameter that changes no number (the frequency)."""
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(path) as nc:
+            differ = [k for k in RECORDED_ONLY if k in nc.ncattrs() and float(nc.getncattr(k)) != spec.shaking[k]]
+            return "".join(f"; it records {k} = {float(nc.getncattr(k)):g}, this spec says {spec.shaking[k]:g} "
+                           f"({k} changes no number)" for k in differ)
+    except (OSError, ValueError):
+        return ""
 
 
 def cube_path(spec, store=None) -> Path:
@@ -133,7 +146,8 @@ def run_study(spec, store=None, scheduler=None, force=False, *, progress=None, l
         progress = sys.stderr.isatty()
     with cube_lock(path, say):
         if path.exists() and not force:
-            say(f"found {path} (same spec and model version); not recomputed (force=True, or --force on the command line, recomputes)")
+            say(f"found {path} (same spec and model version); not recomputed (force recomputes it)"
+                + _recorded_only_note(path, spec))
             return path
         dims = " x ".join(f"{d}:{n}" for d, n in zip(spec.dims, spec.shape)) or "one point"
         say(f"computing {spec.name}: {spec.points} points ({dims}) on "

@@ -1,4 +1,4 @@
-"""The kinetic theory of Alam, Trujillo & Herrmann (J. Stat. Phys. 124, 587, 2006) as pure array functions.
+"""The kinetic theory of Alam, Trujillo & Herrmann (2006) as pure array functions, one module per topic.
 
 One module per topic of the paper, each function naming its equation:
 
@@ -10,10 +10,10 @@ One module per topic of the paper, each function naming its equation:
 - :mod:`bnp.physics.boltzmann`    Section VI.A: the dilute (Boltzmann) limit
 
 Nothing here reads or writes files or attaches metadata; :func:`bnp.evaluate` does that.
-Equation labels are the LaTeX labels of the paper [1]_ (``eqn_Gratio`` is cited as "eq. (Gratio)").
+Equation labels are the LaTeX labels of the paper [ATH06]_ (``eqn_Gratio`` is cited as "eq. (Gratio)").
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """

@@ -1,11 +1,11 @@
 """Section VI.A: the dilute (Boltzmann) limit phi -> 0, where p_i = n_i T_i and each species is isothermal.
 
 Heights are given in units of the small particles' scale height T_s / (m_s g), so n_s(z)/n_s(0) = exp(-z).
-The equations are those of Section VI.A of the paper [1]_.
+The equations are those of Section VI.A of the paper [ATH06]_.
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 

@@ -3,11 +3,11 @@
 These are the dimensional rates (energy per unit time and volume) in any consistent units: give radii,
 masses and temperatures in one system. The temperature ratio of eq. (Gratio) is this balance made
 dimensionless; ``bnp.physics.temperature`` solves it, and the tests check that the two agree.
-The equations are those of Section II.B of the paper [1]_.
+The equations are those of Section II.B of the paper [ATH06]_.
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 

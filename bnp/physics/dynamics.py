@@ -9,11 +9,11 @@ Two readings (docs/theory.md): the drag's K_ls is printed as 1/4 phi_s chi_ls (1
 alpha (1/Gamma + sin t) by the derivation (u_s = -A omega cos omega t, so du_s/dt = +A omega^2 sin omega t), where
 the paper prints "- sin t"; ``forcing_sign=+1`` follows the derivation, ``-1`` the print. Eqs. (vel1), (pos1) as
 printed solve the printed sign; the functions here solve the ODE with the sign asked for.
-The equations are those of Section V of the paper [1]_.
+The equations are those of Section V of the paper [ATH06]_.
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 

@@ -2,11 +2,11 @@
 
 All forces are in units of m_s g (eq. sforce1 divided by m_s g). With R = r_l/r_s, V_l/V_s = R^d and
 m_l/m_s = (rho_l/rho_s) R^d.
-The equations are those of Sections III and IV of the paper [1]_.
+The equations are those of Sections III and IV of the paper [ATH06]_.
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 

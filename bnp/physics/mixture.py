@@ -2,11 +2,11 @@
 
 Species are ``l`` (large, the intruders) and ``s`` (small, the bed). Size ratios R_ij = r_i / r_j, so with
 ``size_ratio`` R = r_l / r_s: R_ll = R_ss = 1, R_ls = R, R_sl = 1 / R. All functions broadcast over NumPy arrays.
-The equations are those of Section II of the paper [1]_.
+The equations are those of Section II of the paper [ATH06]_.
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 

@@ -2,11 +2,11 @@
 
 :func:`evaluate_arrays` is the kernel behind :func:`bnp.evaluate` (which adds names, units and xarray); it takes
 plain float arrays that broadcast against each other and returns plain arrays. No I/O, no metadata.
-The equations are those of the paper [1]_.
+The equations are those of the paper [ATH06]_.
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 
@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import dynamics, forces, mixture, temperature
+
+__all__ = ["OUTPUTS", "restitution_pairs", "evaluate_arrays"]
 
 #: names of the kernel's outputs, in order
 OUTPUTS = ("T_ratio", "Z_l", "Z_s", "chi_ll", "chi_ls", "chi_ss", "F_A", "F_T", "F_st", "F_dyn", "F_b", "F_ge",

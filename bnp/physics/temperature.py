@@ -1,6 +1,6 @@
 """Section IV: the granular-energy ratio R_T = T_l / T_s of Barrat & Trizac, eq. (Gratio).
 
-Eq. (Gratio) of the paper [1]_::
+Eq. (Gratio) of the paper [ATH06]_::
 
     C1 R_T^(3/2) + C2 (1 + mu R_T)^(3/2) + C3 (1 + mu R_T)^(1/2) (R_T - 1) + C4 = 0,    mu = m_s / m_l
 
@@ -40,7 +40,7 @@ benchmarks/run.py's "T_l/T_s solve alone" row measures the solve.)
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 
@@ -171,7 +171,7 @@ def gratio_cubic_root(C2, C3, C4, mass_ratio):
     """Closed-form R_T of eq. (Gratio) without its C1 term (exact in the tracer limit phi_l -> 0).
 
     The largest real root y of a y^3 + b y + c (a = C2 + C3 m_l/m_s, b = -C3 (1 + m_l/m_s), c = C4), by
-    :func:`_cubic_largest_root`. Returns R_T = (y^2 - 1) m_l/m_s, of the broadcast shape.
+    ``_cubic_largest_root``. Returns R_T = (y^2 - 1) m_l/m_s, of the broadcast shape.
 
     Parameters
     ----------

@@ -2,7 +2,7 @@
 
 At a threshold F = 0 (eq. SegCrit), T_l/T_s = (m_l/m_s)/(Z_l/Z_s), so (m_s/m_l)(T_l/T_s) = 1/Z_r with Z_r = Z_l/Z_s,
 which does not depend on the masses; y^2 = 1 + 1/Z_r is fixed. Eq. (Gratio) multiplied by (1 + m)^2,
-m = m_l/m_s, then becomes the quadratic "in m_l/m_s" that Section IV of the paper [1]_ mentions::
+m = m_l/m_s, then becomes the quadratic "in m_l/m_s" that Section IV of the paper [ATH06]_ mentions::
 
     Q(m) = A m^2 + B m + C = 0,   with  K = A1 + C4,  A1 = 2^(d-1)(1 - e_ll^2) phi_l R_sl^d chi_ll Z_r^(-3/2),
                                          a2 = sqrt2 (1 - e_ls^2) P y^3,  a3 = 2 sqrt2 (1 + e_ls) P y,
@@ -19,7 +19,7 @@ RBNP window exists; :func:`critical_size_ratio` finds it to full precision with 
 
 References
 ----------
-.. [1] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
+.. [ATH06] M. Alam, L. Trujillo and H. J. Herrmann, "Hydrodynamic theory for reverse Brazil nut segregation and
    the non-monotonic ascension dynamics", J. Stat. Phys. 124, 587-623 (2006); arXiv:0802.0063.
 """
 

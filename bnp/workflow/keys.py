@@ -1,19 +1,22 @@
 """Cache keys of workflow steps: a step is redone exactly when its key changes.
 
 A key hashes the step's definition, the keys of the steps it uses, the source of the modules that make its
-output and the bnp and model versions.
+output together with every bnp module they import (so that code moved between modules still counts), the step's
+own run function, and the bnp and model versions.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
-import importlib
+import importlib.util
+import inspect
 import json
 from pathlib import Path
 
 from ..defaults import MODEL_VERSION, __version__
 
-__all__ = ["step_key", "code_hash"]
+__all__ = ["step_key", "bnp_imports", "code_closure", "code_hash"]
 
 
 def step_key(*parts) -> str:
@@ -33,13 +36,74 @@ def step_key(*parts) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def code_hash(*modules: str) -> str:
-    """A hash of the source of the modules that make a step's output, so that a changed recipe redoes the step.
+def bnp_imports(module: str) -> set[str]:
+    """The bnp modules a module imports, at any depth of its code (imports inside functions too).
+
+    Parameters
+    ----------
+    module : str
+        A dotted module name, e.g. ``"bnp.plots"``.
+
+    Returns
+    -------
+    set of str
+        Dotted names of the bnp modules and packages it imports directly.
+    """
+    spec = importlib.util.find_spec(module)
+    path = Path(spec.origin)
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom):
+            base = package.split(".")[: len(package.split(".")) - node.level + 1] if node.level else []
+            target = ".".join(base + ([node.module] if node.module else [])) if node.level else (node.module or "")
+            if target.split(".")[0] == "bnp":
+                subs = {f"{target}.{a.name}" for a in node.names}
+                found |= {m for m in subs if importlib.util.find_spec(m) is not None} if _is_package(target) \
+                    else set()
+                found.add(target)
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.split(".")[0] == "bnp"}
+    return found
+
+
+def _is_package(name: str) -> bool:
+    spec = importlib.util.find_spec(name)
+    return spec is not None and spec.submodule_search_locations is not None
+
+
+def code_closure(*modules: str) -> list[str]:
+    """The modules and every bnp module they import, transitively.
 
     Parameters
     ----------
     *modules : str
-        Dotted module names, e.g. ``"bnp.plots"``.
+        Dotted module names.
+
+    Returns
+    -------
+    list of str
+        Sorted dotted names.
+    """
+    seen, todo = set(), list(modules)
+    while todo:
+        m = todo.pop()
+        if m not in seen:
+            seen.add(m)
+            todo.extend(bnp_imports(m) - seen)
+    return sorted(seen)
+
+
+def code_hash(*modules: str, functions=()) -> str:
+    """A hash of the code that makes a step's output, so that a changed recipe redoes the step.
+
+    Parameters
+    ----------
+    *modules : str
+        Dotted module names, e.g. ``"bnp.plots"``; the source of every bnp module they import, transitively
+        (:func:`code_closure`), is hashed with them.
+    functions : iterable of callable, optional
+        Functions whose own source is hashed too (a step's run function, without the rest of its module).
 
     Returns
     -------
@@ -47,6 +111,9 @@ def code_hash(*modules: str) -> str:
         16 hex digits.
     """
     h = hashlib.sha256()
-    for name in modules:
-        h.update(Path(importlib.import_module(name).__file__).read_bytes())
+    for name in code_closure(*modules):
+        h.update(name.encode())
+        h.update(Path(importlib.util.find_spec(name).origin).read_bytes())
+    for fn in functions:
+        h.update(inspect.getsource(fn).encode())
     return h.hexdigest()[:16]

@@ -44,7 +44,7 @@ import tomllib
 from pathlib import Path
 
 from ..cube.spec import SpecError, read_text
-from ..validation import check_keys
+from ..validation import ParameterError, check_keys
 from .steps import REFERENCES, STEPS, references
 
 __all__ = ["TOP_LEVEL", "WorkflowError", "Step", "Workflow", "load_workflow", "Runner", "run_workflow"]
@@ -178,10 +178,8 @@ def _load_step(path, n, raw, kinds, problems) -> Step | None:
         return None
     spec = STEPS[kind]
     opts = {k: v for k, v in raw.items() if k not in ("id", "kind")}
-    for k in sorted(set(opts) - spec.allowed):
-        problems.append(f"{where}.{k}: unknown key for a {kind} step; allowed {', '.join(sorted(spec.allowed))}")
-    for k in sorted(spec.required - set(opts)):
-        problems.append(f"{where}.{k}: missing; a {kind} step needs it")
+    check_keys(where, opts, spec.optional, spec.required, problems, what=f"key for a {kind} step",
+               owner=f"a {kind} step")
     for k, ref in references(opts) if kind != "run" else []:
         if ref not in kinds:
             problems.append(f"{where}.{k}: {ref!r} is not an earlier step")
@@ -241,10 +239,19 @@ class Runner:
         -------
         dict
             Step id -> its output files.
+
+        Raises
+        ------
+        WorkflowError
+            Where the library refuses a step's option (``FILE: steps.ID: along='rho': ...``); the steps before it
+            are kept.
         """
         self.out.mkdir(parents=True, exist_ok=True)
         for step in self.wf.steps:
-            outcome = STEPS[step.kind].run(self, step)
+            try:
+                outcome = STEPS[step.kind].run(self, step)
+            except ParameterError as exc:         # a step's option the library refused: say which step
+                raise WorkflowError([f"{self.wf.path}: steps.{step.id}: {exc}"]) from None
             self.keys[step.id] = outcome.key
             self.outputs[step.id] = [str(p) for p in outcome.outputs]
             if outcome.product is not None:

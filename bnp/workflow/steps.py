@@ -16,8 +16,9 @@ from typing import Callable
 
 import numpy as np
 
+from ..defaults import THRESHOLD_DEFAULTS
 from ..analysis.claims import PRODUCT_KINDS, claim_set, evaluate_claims, needed_steps
-from ..validation import ParameterError
+from ..validation import ParameterError, check_keys
 from .keys import code_hash, step_key
 
 __all__ = ["PANEL_KEYS", "REFERENCES", "FIGURE_STYLES", "Outcome", "StepKind", "STEPS", "register", "references",
@@ -191,9 +192,11 @@ def thresholds_step(ctx, step) -> Outcome:
     from ..analysis.thresholds import thresholds, thresholds_path, write_thresholds
 
     o = step.options
-    along, var, level = o.get("along", "density_ratio"), o.get("var", "F_net"), float(o.get("level", 0.0))
+    along, var, level = (o.get(k, THRESHOLD_DEFAULTS[k]) for k in ("along", "var", "level"))
+    level = float(level)
     cube_step = o["cube"]
-    key = step_key("thresholds", ctx.keys[cube_step], along, var, level, code_hash("bnp.analysis.thresholds"))
+    key = step_key("thresholds", ctx.keys[cube_step], along, var, level,
+                   code_hash("bnp.analysis.thresholds", functions=[thresholds_step]))
     path = thresholds_path(ctx.outputs[cube_step][0], along, var, level)
     skipped = ctx.fresh(step, key)
     if skipped:
@@ -209,10 +212,9 @@ def _check_figure(where, options, folder, problems):
     if options.get("style") not in FIGURE_STYLES:
         problems.append(f"{where}.style: found {options.get('style')!r}; allowed "
                         f"{', '.join(map(repr, FIGURE_STYLES))}")
-    for p in options.get("panels", []) if isinstance(options.get("panels"), list) else []:
+    for i, p in enumerate(options.get("panels", []) if isinstance(options.get("panels"), list) else []):
         if isinstance(p, dict):
-            for k in sorted(set(p) - PANEL_KEYS):
-                problems.append(f"{where}.panels: unknown key {k}; allowed {', '.join(sorted(PANEL_KEYS))}")
+            check_keys(f"{where}.panels[{i}]", p, PANEL_KEYS, problems=problems)
 
 
 @register("figure", required={"style"},
@@ -235,7 +237,8 @@ def figure_step(ctx, step) -> Outcome:
     from .. import plots
 
     refs = [r for _, r in references(step.options)]
-    key = step_key("figure", step.options, [ctx.keys[r] for r in refs], code_hash("bnp.plots", __name__))
+    key = step_key("figure", step.options, [ctx.keys[r] for r in refs],
+                   code_hash("bnp.plots", functions=[figure_step, build_figure, stack_thresholds]))
     outputs = [ctx.out / "figures" / f"{step.id}.png", ctx.out / "figures" / f"{step.id}.html"]
     skipped = ctx.fresh(step, key)
     if not skipped:
@@ -278,7 +281,7 @@ def build_figure(options: dict, products: dict, title: str = ""):
                                   sel={**o.get("sel", {}), **p.get("sel", {})}, title=p.get("title", ""),
                                   thresholds=thr, hline=p.get("hline", "auto"),
                                   logx=p.get("logx"), logy=p.get("logy"), ylabel=p.get("ylabel"),
-                                  ylim=p.get("ylim")))
+                                  ylim=p.get("ylim"), ignore_absent=True))
     return plots.layout(panels, o.get("cols", 2))
 
 
@@ -325,7 +328,7 @@ def compare_step(ctx, step) -> Outcome:
     data = ctx.wf.path.parent / o["data"]
     assume = {k: list(np.atleast_1d(v)) for k, v in o.get("assume", {}).items()}
     key = step_key("compare", o, data.read_text(), data.with_suffix(".toml").read_text(),
-                   code_hash("bnp.analysis.compare", "bnp.analysis.observations"))
+                   code_hash("bnp.analysis.compare", "bnp.analysis.observations", functions=[compare_step]))
     out = ctx.out / "compare" / f"{step.id}.csv"
     text = ctx.out / "compare" / f"{step.id}.txt"
     skipped = ctx.fresh(step, key)
@@ -341,8 +344,10 @@ def compare_step(ctx, step) -> Outcome:
 # --- report --------------------------------------------------------------------------------------------------------
 def _check_report(where, options, kinds, problems):
     """Every step the report's claims need is an earlier run or thresholds step of the workflow."""
+    if "claims" not in options:
+        return                                                # reported as missing already
     try:
-        claims = claim_set(options.get("claims"))
+        claims = claim_set(options["claims"])
     except ParameterError as exc:
         problems.append(f"{where}.claims: found {exc.value!r}; {exc.detail}")
         return
@@ -373,7 +378,8 @@ def report_step(ctx, step) -> Outcome:
     from ..report import write_report
 
     o = step.options
-    key = step_key("report", o, sorted(ctx.keys.items()), code_hash("bnp.analysis.claims", "bnp.report"))
+    key = step_key("report", o, sorted(ctx.keys.items()),
+                   code_hash("bnp.analysis.claims", "bnp.report", functions=[report_step]))
     outputs = [ctx.out / "report.md", ctx.out / "report.html"]
     skipped = ctx.fresh(step, key)
     if not skipped:

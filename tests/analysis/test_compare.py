@@ -136,5 +136,5 @@ def test_specs_workflows_and_tables_share_one_key_checker(tmp_path):
     meta.write_text('colour = "red"\n' + meta.read_text())
     with pytest.raises(TableError) as info:
         load_table(csv)
-    assert any(p.startswith(f"{meta}: colour: unknown key; allowed columns, conditions, kind, source, title")
+    assert any(p.startswith(f"{meta}: colour: unknown key; allowed kind, title, source, columns, conditions")
                for p in info.value.problems), info.value.problems

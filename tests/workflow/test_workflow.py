@@ -182,3 +182,44 @@ def test_step_kinds_are_registered_with_their_options():
 
     assert list(STEPS) == ["run", "thresholds", "figure", "compare", "report"]
     assert STEPS["thresholds"].required == {"cube"} and "level" in STEPS["thresholds"].optional
+
+
+def test_a_step_option_the_library_refuses_names_the_step(tmp_path):
+    """A thresholds step along an axis the cube does not have: one line naming the file, the step and the option,
+    in the API's words (no command-line flag), exit 2 from the command line."""
+    (tmp_path / "s.toml").write_text((ROOT / "studies" / "fig4-reverse-buoyancy.toml").read_text())
+    wf = tmp_path / "w.toml"
+    wf.write_text('name = "w"\n[[steps]]\nid = "c"\nkind = "run"\nspec = "s.toml"\n'
+                  '[[steps]]\nid = "t"\nkind = "thresholds"\ncube = "c"\nalong = "rho"\n')
+    kw = dict(store=tmp_path / "store", out=tmp_path / "out", coarsen_factor=10, log=lambda m: None)
+    with pytest.raises(WorkflowError) as info:
+        run_workflow(wf, **kw)
+    assert info.value.problems == [f"{wf}: steps.t: along='rho': not an axis of the cube; allowed e, density_ratio"]
+
+
+@pytest.mark.parametrize("claims, words", [('["paper"]', "claims: found ['paper']; allowed paper"),
+                                           (None, "steps.r.claims: missing; a report step needs it")])
+def test_a_bad_claims_value_is_one_line(tmp_path, claims, words):
+    wf = tmp_path / "w.toml"
+    wf.write_text('name = "w"\n[[steps]]\nid = "r"\nkind = "report"\n' + (f"claims = {claims}\n" if claims else ""))
+    with pytest.raises(WorkflowError) as info:
+        load_workflow(wf)
+    assert [p for p in info.value.problems if words in p] and len(info.value.problems) == 1, info.value.problems
+
+
+def test_a_claim_whose_product_lacks_what_it_reads_is_reported_not_crashed(paper_run):
+    runner, _, _ = paper_run
+    r1 = next(c for c in PAPER if c.id == "fig4-R1")
+    wrong = {"fig4-thr": runner.products["fig3-thr-T"]}          # crossings of T_ratio: no R_rho1
+    row = evaluate_claims([r1], wrong)[0]
+    assert row["verdict"] == "could not be computed" and "fig4-thr" in row["detail"]
+
+
+def test_step_keys_cover_the_code_the_step_runs_even_in_other_modules():
+    """The figure's selection lives in bnp.cube.query and the verdicts' precision in bnp.analysis.tools: a change
+    there must change the figure's and the report's keys."""
+    from bnp.workflow.keys import code_closure
+
+    assert "bnp.cube.query" in code_closure("bnp.plots")
+    assert "bnp.analysis.tools" in code_closure("bnp.analysis.claims", "bnp.report")
+    assert "bnp.physics.temperature" in code_closure("bnp.analysis.thresholds")
