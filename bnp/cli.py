@@ -191,6 +191,8 @@ def _compare(args) -> int:
     return 0
 
 
+DESCRIPTION = ("bnp: Brazil-nut segregation from the kinetic theory of Alam, Trujillo & Herrmann (2006). Bad input: "
+               "one line per problem on stderr, exit status 2; a failure of bnp itself: exit status 1.")
 STORE_HELP = "store folder (default: $BNP_STORE, else ./store)"
 CUBE_HELP = "a cube file, or a study name in the store"
 
@@ -301,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    parser = argparse.ArgumentParser(prog="bnp", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="bnp", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"bnp {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -13,8 +13,8 @@ __all__ = ["MODEL_VERSION", "AXES", "REQUIRED_AXES", "RATIO_AXES", "TRACER_PHI_R
            "MODEL_DEFAULTS", "SHAKING_DEFAULTS", "RECORDED_ONLY", "PAIR_RESTITUTION", "MODEL_ATTRS", "SAME_AS_E",
            "options_from_attrs", "options_to_attrs"]
 
-#: the version of the bnp package
-__version__ = "0.1.0"
+#: the version of the bnp package (pyproject.toml reads it from here); 0.2.0: the layout by role
+__version__ = "0.2.0"
 #: bumped whenever a change alters any computed number (it enters the cache keys of stored cubes and workflow
 #: steps, and tests/data/pinned-evaluate.json is tied to it)
 MODEL_VERSION = "2"
