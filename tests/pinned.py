@@ -32,6 +32,35 @@ POINTS = {
 }
 
 
+#: the closed-form thresholds and the critical size ratio at points of both dimensions, tracer and finite phi_l/phi_s
+THRESHOLD_POINTS = {
+    "fig4-window": dict(e=0.95, phi=0.5, phi_ratio=1e-8, size_ratio=2.5),
+    "elastic": dict(e=1.0, phi=0.5, phi_ratio=1e-8, size_ratio=2.5),
+    "finite-phi-ratio": dict(e=0.9, phi=0.3, phi_ratio=0.2, size_ratio=1.8),
+    "disks": dict(e=0.95, phi=0.6, phi_ratio=1e-8, size_ratio=2.0, dimension=2),
+}
+CRITICAL_POINTS = {
+    "e-0.95": dict(e=0.95, phi=0.5, phi_ratio=1e-8),
+    "e-0.8-dilute": dict(e=0.8, phi=0.1, phi_ratio=1e-8),
+    "finite-phi-ratio": dict(e=0.95, phi=0.4, phi_ratio=0.3),
+    "disks": dict(e=0.9, phi=0.5, phi_ratio=1e-8, dimension=2),
+}
+
+
+def compute_thresholds() -> dict:
+    """``bnp.exact_thresholds`` at :data:`THRESHOLD_POINTS` and ``bnp.critical_size_ratio`` at
+    :data:`CRITICAL_POINTS`, as floats."""
+    import bnp
+
+    out = {}
+    for name, kw in THRESHOLD_POINTS.items():
+        ds = bnp.exact_thresholds(**kw)
+        out[f"thresholds:{name}"] = {v: float(ds[v]) for v in ds.data_vars}
+    for name, kw in CRITICAL_POINTS.items():
+        out[f"critical_size_ratio:{name}"] = {"critical_size_ratio": float(bnp.critical_size_ratio(**kw))}
+    return out
+
+
 def compute() -> dict:
     """Every output of ``bnp.evaluate`` at every point of :data:`POINTS`, as floats."""
     import bnp
@@ -49,7 +78,9 @@ def write():
     FILE.parent.mkdir(exist_ok=True)
     record = {"model_version": bnp.MODEL_VERSION, "bnp_version": bnp.__version__,
               "comment": "bnp.evaluate at tests/pinned.py:POINTS; rewrite only with a new MODEL_VERSION",
-              "points": POINTS, "values": compute()}
+              "points": POINTS, "values": compute(),
+              "threshold_points": THRESHOLD_POINTS, "critical_points": CRITICAL_POINTS,
+              "threshold_values": compute_thresholds()}
     FILE.write_text(json.dumps(record, indent=1, allow_nan=True) + "\n")
     print(FILE)
 

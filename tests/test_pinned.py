@@ -7,7 +7,7 @@ import math
 import pytest
 
 import bnp
-from pinned import FILE, POINTS, compute
+from pinned import CRITICAL_POINTS, FILE, POINTS, THRESHOLD_POINTS, compute, compute_thresholds
 
 RECORD = json.loads(FILE.read_text())
 
@@ -18,12 +18,11 @@ def test_the_pinned_values_belong_to_this_model_version():
         f"MODEL_VERSION is {bnp.MODEL_VERSION} but the pinned values are of {RECORD['model_version']}: rewrite "
         f"them with python tests/pinned.py --write and say in the commit why the numbers changed")
     assert RECORD["points"] == json.loads(json.dumps(POINTS))
+    assert RECORD["threshold_points"] == json.loads(json.dumps(THRESHOLD_POINTS))
+    assert RECORD["critical_points"] == json.loads(json.dumps(CRITICAL_POINTS))
 
 
-@pytest.mark.parametrize("point", sorted(POINTS))
-def test_every_output_equals_its_pinned_value_to_1e_12(point):
-    now = compute()[point]
-    pinned = RECORD["values"][point]
+def same(point, pinned, now):
     assert set(now) == set(pinned)
     for name, value in pinned.items():
         got = now[name]
@@ -31,3 +30,15 @@ def test_every_output_equals_its_pinned_value_to_1e_12(point):
             assert got == value or (math.isnan(value) and math.isnan(got)), (point, name, got, value)
         else:
             assert got == pytest.approx(value, rel=1e-12, abs=1e-300), (point, name, got, value)
+
+
+@pytest.mark.parametrize("point", sorted(POINTS))
+def test_every_output_equals_its_pinned_value_to_1e_12(point):
+    same(point, RECORD["values"][point], compute()[point])
+
+
+def test_thresholds_and_critical_size_ratios_equal_their_pinned_values_to_1e_12():
+    now = compute_thresholds()
+    assert set(now) == set(RECORD["threshold_values"])
+    for point, pinned in RECORD["threshold_values"].items():
+        same(point, pinned, now[point])
