@@ -1,4 +1,5 @@
-"""Moved to :mod:`bnp.analysis.compare`; ``import bnp.compare`` still gives that module, for scripts written before the move."""
+"""Moved to :mod:`bnp.analysis.compare`; ``import bnp.compare`` still gives that module, for scripts written before
+the move."""
 
 import sys
 

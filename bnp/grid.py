@@ -1,4 +1,5 @@
-"""Moved to :mod:`bnp.cube.grid`; ``import bnp.grid`` still gives that module, for scripts written before the move."""
+"""Moved to :mod:`bnp.cube.grid`; ``import bnp.grid`` still gives that module, for scripts written before
+the move."""
 
 import sys
 

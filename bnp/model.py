@@ -131,8 +131,7 @@ def _ratio(density_ratio, mass_ratio):
     """(name, value) of the one ratio given."""
     if (density_ratio is None) == (mass_ratio is None):
         given = "both" if density_ratio is not None else "neither"
-        raise ParameterError("density_ratio, mass_ratio", given, "give exactly one of them",
-                             f"density_ratio, mass_ratio: {given} given; give exactly one of them")
+        raise ParameterError("density_ratio, mass_ratio", given, f"{given} given; give exactly one of them", "about")
     return ("mass_ratio", mass_ratio) if density_ratio is None else ("density_ratio", density_ratio)
 
 
@@ -142,10 +141,8 @@ def _evaluate_dataarrays(args, options) -> xr.Dataset:
     for name, a in args.items():
         if not isinstance(a, xr.DataArray) and np.ndim(a) > 0:
             shown = ratio_name if name == "ratio" else name
-            raise ParameterError(shown, "an array", "a NumPy array cannot be mixed with DataArrays (its "
-                                 "dimensions would be unnamed); give it as an xarray.DataArray or a scalar",
-                                 f"{shown}: a NumPy array cannot be mixed with DataArrays (its dimensions would "
-                                 f"be unnamed); give it as an xarray.DataArray or a scalar")
+            raise ParameterError(shown, "an array", "a NumPy array cannot be mixed with DataArrays (its dimensions "
+                                 "would be unnamed); give it as an xarray.DataArray or a scalar", "about")
     arrays = [args[name] for name in ARRAY_PARAMETERS]
     results = xr.apply_ufunc(
         _kernel, *arrays, kwargs=options, output_core_dims=[[]] * len(OUTPUTS),

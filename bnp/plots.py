@@ -24,7 +24,8 @@ from .cube.query import select
 from .defaults import TRACER_PHI_RATIO
 from .validation import ParameterError
 
-__all__ = ["OBSERVATION_CURVES", "SIGNED_UNITS", "COLORS", "opts", "label", "is_log", "lines", "phase_diagram", "layout", "save", "observations_on_thresholds"]
+__all__ = ["OBSERVATION_CURVES", "SIGNED_UNITS", "COLORS", "opts", "label", "is_log", "lines", "phase_diagram",
+           "layout", "save", "observations_on_thresholds"]
 
 #: the model curves :func:`observations_on_thresholds` draws where e, phi, phi_ratio are not assumed (Fig. 4's)
 OBSERVATION_CURVES = {"e": 0.95, "phi": 0.5, "phi_ratio": TRACER_PHI_RATIO}
@@ -121,10 +122,6 @@ def is_log(values) -> bool:
     return bool(np.std(np.diff(np.log(np.sort(v)))) < np.std(np.diff(np.sort(v))) / v.mean())
 
 
-def _select(ds, sel, ignore_absent=False):
-    return select(ds, sel, "nearest", ignore_absent=ignore_absent)[0]
-
-
 def _curve_data(ds, x, y):
     da = ds[y]
     if x not in da.dims and x in ds.coords:                    # a derived coordinate (e.g. mass_ratio)
@@ -188,7 +185,7 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
         raise ParameterError("x", x, f"not an axis of the cube; allowed {', '.join(ds.dims)}")
     if by is not None and by not in ds.dims:
         raise ParameterError("by", by, f"not an axis of the cube; allowed {', '.join(d for d in ds.dims if d != x)}")
-    ds = _select(ds, sel, ignore_absent)
+    ds = select(ds, sel, "nearest", ignore_absent)[0]
     groups = [(None, ds)] if by is None else [(float(v), ds.sel({by: v})) for v in ds[by].values]
     xdim = hv.Dimension(x, label=label(ds[x]))
     ydim = hv.Dimension("value", label=ylabel or (label(ds[ys[0]]) if len(ys) == 1 else
@@ -225,7 +222,7 @@ def lines(ds: xr.Dataset, x: str, y, by: str | None = None, sel: dict | None = N
 
 
 def _threshold_values(thr, sel):
-    t = _select(thr, {k: v for k, v in (sel or {}).items() if k in thr.dims}, ignore_absent=True)
+    t = select(thr, {k: v for k, v in (sel or {}).items() if k in thr.dims})[0]
     vals = np.ravel(t["threshold"].values)
     return sorted(set(float(v) for v in vals[np.isfinite(vals)]))
 

@@ -51,21 +51,29 @@ class ParameterError(ValueError):
         The value found; for a mapping parameter such as ``sel`` the item, as ``"NAME=VALUE"``.
     detail : str
         What is wrong and what is allowed.
-    text : str, optional
-        The whole message, where it reads better than ``parameter=value: detail`` and names no flag either
-        (the range checks: ``phi = 1.5 is outside the allowed range 0 < phi < 1``).
+    form : {"assign", "is", "about"}, optional
+        How the message reads: ``along='rho': detail`` (``sel: e=5: detail`` for an item of a mapping),
+        ``phi = 1.5 is detail`` (the range checks), or ``size_ratio: detail`` (a message about the parameter
+        rather than one value).
 
     Notes
     -----
-    ``str(error)`` is ``"parameter=value: detail"``, ``"parameter: NAME=VALUE: detail"`` for an item of a mapping
-    such as ``sel``, or ``text``; :meth:`for_flag` gives the command line's ``"--flag value: detail"``.
+    ``str(error)`` is the message in the form above; :meth:`for_flag` gives the command line's.
     """
 
-    def __init__(self, parameter: str, value, detail: str, text: str | None = None):
-        self.parameter, self.value, self.detail, self.text = parameter, value, detail, text
-        super().__init__(text or self._default_text())
+    FORMS = ("assign", "is", "about")
 
-    def _default_text(self) -> str:
+    def __init__(self, parameter: str, value, detail: str, form: str = "assign"):
+        if form not in self.FORMS:
+            raise ValueError(f"form={form!r}: allowed {', '.join(self.FORMS)}")
+        self.parameter, self.value, self.detail, self.form = parameter, value, detail, form
+        super().__init__(self._text())
+
+    def _text(self) -> str:
+        if self.form == "is":
+            return f"{self.parameter} = {self.value!r} is {self.detail}"
+        if self.form == "about":
+            return f"{self.parameter}: {self.detail}"
         if isinstance(self.value, str) and "=" in self.value:     # an item of a mapping: sel: e=5: ...
             return f"{self.parameter}: {self.value}: {self.detail}"
         return f"{self.parameter}={self.value!r}: {self.detail}"
@@ -81,13 +89,13 @@ class ParameterError(ValueError):
         Returns
         -------
         str
-            ``"FLAG VALUE: detail"``; where the message was given whole, ``"FLAG: text"``, or the text with its
-            leading ``"parameter: "`` replaced by the flag.
+            ``"FLAG VALUE: detail"``; ``"FLAG: detail"`` for a message about the parameter; ``"FLAG: message"``
+            for the range checks, whose message names the parameter and its value already.
         """
-        if self.text and self.text.startswith(f"{self.parameter}: "):
-            return flag + self.text[len(self.parameter):]
-        if self.text:
-            return f"{flag}: {self.text}"
+        if self.form == "is":
+            return f"{flag}: {self}"
+        if self.form == "about":
+            return f"{flag}: {self.detail}"
         value = self.value if isinstance(self.value, str) else f"{self.value:g}" if is_number(self.value) \
             else str(self.value)
         return f"{flag} {value}: {self.detail}"
@@ -173,8 +181,7 @@ def check_value(name: str, value) -> np.ndarray:
     try:
         x = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ParameterError(name, value, f"not a number; allowed: {allowed}",
-                             f"{name} = {value!r} is not a number; allowed: {allowed}") from None
+        raise ParameterError(name, value, f"not a number; allowed: {allowed}", "is") from None
     # every allowed range is an interval, so the extremes decide (NaN propagates through min and max): two fast
     # reductions instead of a test of every value; the values are looked at one by one only to report a problem
     if x.size > 2 and np.all(test(np.array([x.min(), x.max()]))):
@@ -184,10 +191,9 @@ def check_value(name: str, value) -> np.ndarray:
         bad = x[~ok] if x.ndim else x
         first = float(np.ravel(bad)[0])
         if x.ndim == 0:
-            raise ParameterError(name, first, f"outside the allowed range {allowed}",
-                                 f"{name} = {first!r} is outside the allowed range {allowed}")
+            raise ParameterError(name, first, f"outside the allowed range {allowed}", "is")
         count = f"{int(np.count_nonzero(~ok))} of {x.size} values outside the allowed range {allowed}"
-        raise ParameterError(name, first, f"{count} (first: {first!r})", f"{name}: {count} (first: {first!r})")
+        raise ParameterError(name, first, f"{count} (first: {first!r})", "about")
     return x
 
 
@@ -214,6 +220,5 @@ def check_option(name: str, value):
     allowed = OPTIONS[name]
     if isinstance(value, bool) or value not in allowed:
         choices = ', '.join(map(repr, allowed))
-        raise ParameterError(name, value, f"not allowed; allowed: {choices}",
-                             f"{name} = {value!r} is not allowed; allowed: {choices}")
+        raise ParameterError(name, value, f"not allowed; allowed: {choices}", "is")
     return value

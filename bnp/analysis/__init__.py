@@ -7,4 +7,5 @@ Depends on :mod:`bnp.cube` and the layers below it only; nothing here draws or r
 
 import lazy_loader
 
-__getattr__, __dir__, __all__ = lazy_loader.attach(__name__, submodules=["thresholds", "observations", "compare", "claims", "tools"])
+__getattr__, __dir__, __all__ = lazy_loader.attach(
+    __name__, submodules=["thresholds", "observations", "compare", "claims", "tools"])

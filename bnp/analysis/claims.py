@@ -21,10 +21,8 @@ from .thresholds import critical_size_ratio, exact_thresholds
 from .tools import interior_peak, printed_precision
 from ..validation import ParameterError
 
-__all__ = ["PRODUCT_KINDS", "Claim", "PAPER", "SETS", "claim_set", "needed_steps", "evaluate_claims"]
+__all__ = ["Claim", "PAPER", "SETS", "claim_set", "needed_steps", "evaluate_claims"]
 
-#: the step kinds whose products a claim can use
-PRODUCT_KINDS = ("run", "thresholds")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -157,13 +157,12 @@ def _check_source(meta, meta_path, problems):
 
 
 def _check_header(header, kind, columns, path, meta_path, problems):
-    expected = set(COMMON) | set(KINDS[kind]) | set(RANGES)
     required = [*COMMON, *KINDS[kind], *RANGES]
     check_keys(f"{path}: column ", dict.fromkeys(header), OPTIONAL, required, problems,
                what=f"column for a {kind} table", owner=f"a {kind} table")
     for name in header:
-        if name in expected | set(OPTIONAL) and (name not in columns or "units" not in columns[name]
-                                                 or "description" not in columns[name]):
+        if name in (*required, *OPTIONAL) and (name not in columns or "units" not in columns[name]
+                                               or "description" not in columns[name]):
             problems.append(f"{meta_path}: columns.{name}: missing units or description")
 
 

@@ -192,9 +192,9 @@ def thresholds(cube, along: str = THRESHOLD_DEFAULTS["along"], var: str = THRESH
                level: float = THRESHOLD_DEFAULTS["level"], store=None) -> xr.Dataset:
     """Every crossing of a cube's variable through a level along one axis, each refined with the model.
 
-    Sign changes on the grid (read in bounded memory, :data:`~bnp.analysis.thresholds.BATCH_VALUES` at a time), each refined to round-off
-    with the model itself (``scipy.optimize.elementwise.find_root`` on all crossings at once), so the answer does
-    not depend on the grid spacing.
+    Sign changes on the grid (read in bounded memory, :data:`~bnp.analysis.thresholds.BATCH_VALUES` at a time),
+    each refined to round-off with the model itself (``scipy.optimize.elementwise.find_root`` on all crossings at
+    once), so the answer does not depend on the grid spacing.
 
     Parameters
     ----------

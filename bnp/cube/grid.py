@@ -126,7 +126,8 @@ def study_dataset(spec: Spec) -> xr.Dataset:
     Returns
     -------
     xarray.Dataset
-        Dimensions in the canonical axis order, chunked by :func:`~bnp.cube.grid.study_chunks`, with every coordinate's units.
+        Dimensions in the canonical axis order, chunked by :func:`~bnp.cube.grid.study_chunks`, with every
+        coordinate's units.
     """
     coords = coordinates(spec)
     chunks = dict(zip(spec.dims, study_chunks(spec)))

@@ -50,7 +50,9 @@ def parse_selection(items) -> dict[str, float]:
 
 
 def same_value(a: float, b: float) -> bool:
-    """Whether two coordinate values are the same grid value (relative tolerance :data:`bnp.validation.SAME_VALUE_RTOL`).
+    """Whether two coordinate values are the same grid value.
+
+    The relative tolerance is :data:`bnp.validation.SAME_VALUE_RTOL`.
 
     Parameters
     ----------
@@ -150,8 +152,6 @@ def query(ds: xr.Dataset, sel: dict[str, float] | None = None, variables=None, m
     bnp.validation.ParameterError
         For ``variables`` (a name that is not a variable of the cube), ``sel`` or ``method``.
     """
-    if method not in METHODS:
-        raise ParameterError("method", method, f"allowed {', '.join(METHODS)}")
     if variables:
         unknown = [v for v in variables if v not in ds.data_vars]
         if unknown:

@@ -8,6 +8,7 @@ own run function, and the bnp and model versions.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import importlib.util
 import inspect
@@ -36,7 +37,8 @@ def step_key(*parts) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def bnp_imports(module: str) -> set[str]:
+@functools.cache
+def bnp_imports(module: str) -> frozenset[str]:
     """The bnp modules a module imports, at any depth of its code (imports inside functions too).
 
     Parameters
@@ -46,14 +48,18 @@ def bnp_imports(module: str) -> set[str]:
 
     Returns
     -------
-    set of str
+    frozenset of str
         Dotted names of the bnp modules and packages it imports directly.
+
+    Notes
+    -----
+    Cached for the life of the process (a workflow asks for the same modules at every step; the sources do not
+    change while it runs).
     """
-    spec = importlib.util.find_spec(module)
-    path = Path(spec.origin)
+    path, source = _source(module)
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.ImportFrom):
             base = package.split(".")[: len(package.split(".")) - node.level + 1] if node.level else []
             target = ".".join(base + ([node.module] if node.module else [])) if node.level else (node.module or "")
@@ -64,9 +70,16 @@ def bnp_imports(module: str) -> set[str]:
                 found.add(target)
         elif isinstance(node, ast.Import):
             found |= {a.name for a in node.names if a.name.split(".")[0] == "bnp"}
-    return found
+    return frozenset(found)
 
 
+@functools.cache
+def _source(module: str) -> tuple[Path, bytes]:
+    path = Path(importlib.util.find_spec(module).origin)
+    return path, path.read_bytes()
+
+
+@functools.cache
 def _is_package(name: str) -> bool:
     spec = importlib.util.find_spec(name)
     return spec is not None and spec.submodule_search_locations is not None
@@ -113,7 +126,7 @@ def code_hash(*modules: str, functions=()) -> str:
     h = hashlib.sha256()
     for name in code_closure(*modules):
         h.update(name.encode())
-        h.update(Path(importlib.util.find_spec(name).origin).read_bytes())
+        h.update(_source(name)[1])
     for fn in functions:
         h.update(inspect.getsource(fn).encode())
     return h.hexdigest()[:16]

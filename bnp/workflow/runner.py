@@ -103,20 +103,6 @@ class Workflow:
     path: Path
     text: str
 
-    def step(self, step_id) -> Step:
-        """The step of an id.
-
-        Parameters
-        ----------
-        step_id : str
-            Its id.
-
-        Returns
-        -------
-        Step
-        """
-        return next(s for s in self.steps if s.id == step_id)
-
 
 def load_workflow(path) -> Workflow:
     """Read and validate a workflow, every step against its kind, before anything runs.
@@ -278,22 +264,6 @@ class Runner:
         """
         old = self.manifest.get(step.id, {})
         return bool(old.get("key") == key and old.get("outputs") and all(Path(p).exists() for p in old["outputs"]))
-
-    def figure(self, step: Step):
-        """The HoloViews object of a figure step whose inputs have run.
-
-        Parameters
-        ----------
-        step : Step
-            A figure step.
-
-        Returns
-        -------
-        holoviews.core.Dimensioned
-        """
-        from .steps import build_figure
-
-        return build_figure(step.options, self.products, step.id)
 
 
 def run_workflow(path, store=None, out=None, scheduler=None, coarsen_factor=1, log=print) -> dict:

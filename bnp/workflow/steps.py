@@ -17,13 +17,13 @@ from typing import Callable
 import numpy as np
 
 from ..defaults import THRESHOLD_DEFAULTS
-from ..analysis.claims import PRODUCT_KINDS, claim_set, evaluate_claims, needed_steps
+from ..analysis.claims import claim_set, evaluate_claims, needed_steps
 from ..validation import ParameterError, check_keys
 from .keys import code_hash, step_key
 
-__all__ = ["PANEL_KEYS", "REFERENCES", "FIGURE_STYLES", "Outcome", "StepKind", "STEPS", "register", "references",
-           "run_step", "thresholds_step", "figure_step", "build_figure", "stack_thresholds", "compare_step",
-           "report_step"]
+__all__ = ["PANEL_KEYS", "REFERENCES", "FIGURE_STYLES", "PRODUCT_KINDS", "Outcome", "StepKind", "STEPS",
+           "register", "references", "run_step", "thresholds_step", "figure_step", "build_figure",
+           "stack_thresholds", "compare_step", "report_step"]
 
 #: options of a figure panel
 PANEL_KEYS = {"y", "title", "x", "by", "sel", "cube", "thresholds", "threshold_vars", "hline", "logy", "logx",
@@ -31,6 +31,8 @@ PANEL_KEYS = {"y", "title", "x", "by", "sel", "cube", "thresholds", "threshold_v
 #: option -> the kind of step it names
 REFERENCES = {"cube": "run", "thresholds": "thresholds"}
 FIGURE_STYLES = ("lines", "phase-diagram")
+#: the step kinds whose products (a cube, a thresholds Dataset) a claim can read
+PRODUCT_KINDS = ("run", "thresholds")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,11 +82,6 @@ class StepKind:
     run: Callable
     check: Callable | None = None
     check_workflow: Callable | None = None
-
-    @property
-    def allowed(self) -> frozenset:
-        """Every option of the kind."""
-        return self.required | self.optional
 
 
 #: kind name -> :class:`StepKind`, in registration order
@@ -334,9 +331,9 @@ def compare_step(ctx, step) -> Outcome:
     skipped = ctx.fresh(step, key)
     if not skipped:
         out.parent.mkdir(parents=True, exist_ok=True)
-        results = compare(data, assume)
-        write(results, out)
         table = load_table(data)
+        results = compare(table, assume)
+        write(results, out)
         text.write_text(f"{table.title}\n{table.source.get('citation', '')}\n\n{summary(results)}\n")
     return Outcome(key, [out, text], text.read_text(), skipped)
 

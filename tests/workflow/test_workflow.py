@@ -157,22 +157,18 @@ def test_a_report_whose_claims_need_a_missing_step_does_not_load(tmp_path):
         load_workflow(wf)
 
 
-def test_the_paper_workflow_has_every_step_its_claims_need():
-    from bnp.analysis.claims import needed_steps
+def test_each_claim_takes_one_product_per_declared_step_and_all_compute_on_the_paper_run(paper_run):
+    """A claim's compute receives only the products of its declared steps, one argument each, so it can read no
+    other step; on the paper's own run every claim is computed (none "could not be computed")."""
+    import inspect
 
-    wf = load_workflow(PAPER_WORKFLOW)
-    kinds = {s.id: s.kind for s in wf.steps}
-    assert all(kinds.get(sid) in ("run", "thresholds") for sid in needed_steps(PAPER))
-
-
-def test_each_claim_reads_exactly_the_steps_it_declares(paper_run):
-    """Computed from its declared steps alone, every claim gives the same value as from all products."""
     runner, _, _ = paper_run
-    whole = {r["id"]: r for r in evaluate_claims(PAPER, runner.products)}
     for claim in PAPER:
-        only = {sid: runner.products[sid] for sid in claim.needs}
-        row = evaluate_claims([claim], only)[0]
-        assert row["verdict"] == whole[claim.id]["verdict"] and row["detail"] == whole[claim.id]["detail"]
+        params = list(inspect.signature(claim.compute).parameters.values())
+        assert len(params) == len(claim.needs), claim.id
+        assert all(p.kind == p.POSITIONAL_OR_KEYWORD for p in params), claim.id
+    verdicts = {r["id"]: r["verdict"] for r in evaluate_claims(PAPER, runner.products)}
+    assert set(verdicts.values()) <= {"agrees", "does not agree"}, verdicts
     with pytest.raises(ValueError, match="fig4-thr"):
         evaluate_claims([next(c for c in PAPER if c.id == "fig4-R1")], {})
 
