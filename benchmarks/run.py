@@ -342,24 +342,56 @@ variables = ["F_net"]
     return rows, {"thresholds": {"lines": lines, "exact_per_s": lines / t_exact, "generic_per_s": lines / t_generic}}
 
 
+def bench_fit(n_rows):
+    """bnp fit of a SYNTHETIC table (made by tests/analysis/synthetic.py in a temporary folder, never kept): T_ratio
+    at n_rows (mass ratio, size ratio) points, e and phi free, with profiles. Baseline: the same model evaluations
+    done row by row with bnp.evaluate (timed on 200 rows, scaled to the fit's evaluations)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "analysis"))
+    from synthetic import noisy, write_table
+
+    from bnp.analysis.fit import fit
+
+    rng = np.random.default_rng(12)
+    m = np.exp(rng.uniform(np.log(0.3), np.log(50), n_rows))
+    sr = rng.uniform(1.5, 3.0, n_rows)
+    T = bnp.evaluate(e=0.93, phi=0.45, phi_ratio=1e-8, size_ratio=sr, mass_ratio=m).T_ratio.values
+    obs, sig = noisy(T, 0.02, rng)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_table(tmp, "bench-fit", {"mass_ratio": m, "size_ratio": sr}, {"T_ratio": obs},
+                           errors={"T_ratio": sig}, conditions={"phi_ratio": 1e-8})
+        t0 = time.perf_counter()
+        result = fit(path, {"e": (0.5, 1.0), "phi": (0.1, 0.6)})
+        seconds = time.perf_counter() - t0
+    k = 200
+    t_loop, _ = timed(lambda: [bnp.evaluate(e=0.93, phi=0.45, phi_ratio=1e-8, size_ratio=sr[i], mass_ratio=m[i])
+                               for i in range(k)])
+    loop_seconds = t_loop / k * n_rows * result.evaluations
+    rows = [(f"fit, {n_rows} rows, 2 free, profiles", n_rows * result.evaluations / seconds,
+             f"{seconds:.2f} s, {result.evaluations} evaluations; row-by-row x{loop_seconds / seconds:.0f} slower")]
+    e = result.parameters["e"]
+    return rows, {f"fit_{n_rows}": {"seconds": seconds, "evaluations": result.evaluations,
+                                    "row_loop_seconds_estimate": loop_seconds, "e": e["value"], "e_ci95": e["ci95"]}}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes: a smoke test of the suite (seconds)")
     ap.add_argument("--sizes", nargs="+", type=float, default=None, help="end-to-end study sizes (points)")
     ap.add_argument("--json", default=None)
-    ap.add_argument("--only", nargs="+", choices=["kernel", "end to end", "thresholds"], default=None,
+    ap.add_argument("--only", nargs="+", choices=["kernel", "end to end", "thresholds", "fit"], default=None,
                     help="run only these sections")
     args = ap.parse_args()
     if args.quick:
-        kernel_n, loop_n, side, sizes, lines = [10**4], 200, 4, args.sizes or [2e4], 200
+        kernel_n, loop_n, side, sizes, lines, fit_rows = [10**4], 200, 4, args.sizes or [2e4], 200, 500
     else:
-        kernel_n, loop_n, side, sizes, lines = [10**6, 10**7], 3000, 10, args.sizes or [1e6, 1e7, 1e8], 20000
+        kernel_n, loop_n, side, sizes, lines, fit_rows = [10**6, 10**7], 3000, 10, args.sizes or [1e6, 1e7, 1e8], \
+            20000, 10**4
     record = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(), "machine": platform.platform(),
               "python": sys.version.split()[0], "numpy": np.__version__, "bnp": bnp.__version__, "quick": args.quick,
               "env": {k: os.environ.get(k) for k in ("OPENBLAS_CORETYPE", "OMP_NUM_THREADS")}}
     sections = [("kernel", lambda: bench_kernel(kernel_n, loop_n, side)),
                 ("end to end", lambda: bench_e2e(sizes, floor_limit=4e9)),
-                ("thresholds", lambda: bench_thresholds(lines))]
+                ("thresholds", lambda: bench_thresholds(lines)), ("fit", lambda: bench_fit(fit_rows))]
     for title, fn in sections:
         if args.only and title not in args.only:
             continue

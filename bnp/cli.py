@@ -14,7 +14,8 @@ __all__ = ["COMMAND_FLAGS", "FLAGS", "POINT_DEFAULTS", "threading_is_main", "Usa
 FLAGS = {"variables": "--var", "path": "-o", "density_ratio, mass_ratio": "--density-ratio, --mass-ratio"}
 #: per command, parameters set by another option than their own (``bnp compare`` takes them from ``--assume``)
 COMMAND_FLAGS = {"compare": {**{name: f"--assume {name}" for name in ("e", "phi", "phi_ratio", "size_ratio",
-                                                                    "density_ratio")}, "path": "--plot"}}
+                                                                    "density_ratio")}, "path": "--plot"},
+                 "fit": {"path": "-o"}}
 #: the point ``bnp point`` evaluates by default: Fig. 4 at rho_l = rho_s
 POINT_DEFAULTS = {"e": 0.95, "phi": 0.5, "phi_ratio": TRACER_PHI_RATIO, "size_ratio": 2.5}
 
@@ -173,14 +174,25 @@ def _plot(args) -> int:
     return 0
 
 
+def _check_suffix(option, path, allowed):
+    if path and not str(path).endswith(allowed):
+        raise UsageError(f"{option} {path}: allowed {' or '.join('FILE' + a for a in allowed)}")
+
+
 def _compare(args) -> int:
     from .analysis import compare as cmp
     from .analysis.observations import load_table
 
+    _check_suffix("-o", args.output, (".csv", ".nc"))
+    _check_suffix("--plot", args.plot, (".png", ".html"))
     table = load_table(args.table)
+    print(f"{table.title}\n{table.source.get('citation', '')}\n")
+    if table.kind == "measurement":
+        return _compare_measurements(args, table)
+    if args.cube:
+        raise UsageError("--cube: only a measurement table (kind = \"measurement\") is compared with a cube")
     assume = cmp.parse_assumptions(args.assume)
     results = cmp.compare(table, assume)
-    print(f"{table.title}\n{table.source.get('citation', '')}\n")
     print(cmp.summary(results))
     if args.output:
         print(cmp.write(results, args.output))
@@ -189,6 +201,80 @@ def _compare(args) -> int:
 
         print(observations_on_thresholds(table, assume, args.plot))
     return 0
+
+
+def _compare_measurements(args, table) -> int:
+    from .analysis import measurements as ms
+    from .analysis.compare import parse_assumptions
+
+    assume = parse_assumptions(args.assume, ms.INPUTS)
+    cube = None
+    if args.cube:
+        from .cube.store import open_cube
+
+        cube = open_cube(args.cube, args.store)
+    result = ms.compare_measurements(table, assume, cube)
+    print(ms.comparison_text(result))
+    if args.output:
+        print(ms.write_comparison(result, args.output))
+    if args.plot:
+        from .plots import comparison_figure
+
+        print(comparison_figure(ms.resolve(table, {k: v[0] for k, v in assume.items()}), result, args.plot))
+    return 0
+
+
+def _fit(args) -> int:
+    from .analysis import fit as ft
+    from .analysis import measurements as ms
+    from .analysis.compare import parse_assumptions
+
+    _check_suffix("-o", args.output, (".json", ".nc"))
+    _check_suffix("--plot", args.plot, (".png", ".html"))
+    free = ft.parse_free(args.free)
+    table = ms.load_measurements(args.table)
+    assume = {k: v[0] if len(v) == 1 else v for k, v in parse_assumptions(args.assume, ms.INPUTS).items()}
+    result = ft.fit(table, free, assume, starts=args.starts, seed=args.seed)
+    print(f"{table.title}\n{table.source.get('citation', '')}\n")
+    print(ft.fit_text(result))
+    if args.output:
+        print(ft.write_fit(result, args.output))
+    if args.plot:
+        from .plots import fit_figure
+
+        print(fit_figure(ms.resolve(table, assume, free), result, args.plot))
+    return 0
+
+
+def _data(args) -> int:
+    from .analysis import measurements as ms
+    from .analysis.observations import load_table
+
+    if args.action == "new":
+        if args.kind != ms.MEASUREMENT:
+            raise UsageError(f"--kind {args.kind}: templates exist for measurement tables only; the shipped "
+                             f"data/literature-*.toml show the other kinds")
+        for path in ms.template(args.name, args.dir):
+            print(path)
+        return 0
+    table = load_table(args.table)
+    if table.kind == ms.MEASUREMENT:
+        measured = ", ".join(f"{s.name} ({len(s.rows)})" for s in table.series)
+        print(f"{table.path}: OK, {table.n} rows; measured: {measured}")
+        needed = [n for n in (*ms.REQUIRED_INPUTS, "density_ratio or mass_ratio") if not _given(table, n)]
+        if needed:
+            print(f"  not given by the table (assume or fit them): {', '.join(needed)}")
+    else:
+        print(f"{table.path}: OK, {len(table.rows)} rows of kind {table.kind}")
+    return 0
+
+
+def _given(table, name) -> bool:
+    if name == "e":
+        return table.given("e") or all(table.given(p) for p in ("e_ll", "e_ls", "e_ss"))
+    if " or " in name:
+        return any(table.given(n) for n in name.split(" or "))
+    return table.given(name)
 
 
 DESCRIPTION = ("bnp: Brazil-nut segregation from the kinetic theory of Alam, Trujillo & Herrmann (2006). Bad input: "
@@ -272,14 +358,46 @@ def _add_workflow(sub):
 
 
 def _add_compare(sub):
-    p = sub.add_parser("compare", help="an observation table (data/*.csv) against the model")
+    p = sub.add_parser("compare", help="a data table (data/*.csv) against the model")
     p.add_argument("table", help="a CSV table with its sidecar TOML, e.g. data/literature-regimes.csv")
     p.add_argument("--assume", action="append", default=[], metavar="NAME=V[,V...][,NAME=V...]",
-                   help="values of e, phi, phi_ratio (and size_ratio, density_ratio where the source gives none) "
-                        "the table does not give; a list is swept")
+                   help="values of inputs the table does not give (e, phi, phi_ratio, ...; for an observation "
+                        "table a list is swept, a measurement table takes one value each)")
+    p.add_argument("--cube", help="measurement tables: take the predictions from this cube (a file or a study "
+                                  "name; linear interpolation, no extrapolation) instead of the model")
+    p.add_argument("--store", help=STORE_HELP)
     p.add_argument("-o", "--output", help="write the comparison to OUT.csv or OUT.nc")
-    p.add_argument("--plot", help="draw the observations on the model's thresholds: FILE.png or FILE.html")
+    p.add_argument("--plot", help="FILE.png or FILE.html: measurement tables a parity plot (and the data over the "
+                                  "model curve), observation tables the observations on the thresholds")
     p.set_defaults(func=_compare)
+
+
+def _add_fit(sub):
+    p = sub.add_parser("fit", help="fit free model inputs to a measurement table (least squares, profile CIs)")
+    p.add_argument("table", help="a measurement table (kind = \"measurement\")")
+    p.add_argument("--free", action="append", default=[], metavar="NAME=LO:HI", required=True,
+                   help="a free parameter and its bounds (repeatable), e.g. e=0.5:1")
+    p.add_argument("--assume", action="append", default=[], metavar="NAME=V[,NAME=V...]",
+                   help="values of the other inputs the table does not give")
+    p.add_argument("-o", "--output", help="write the fit to FIT.json or FIT.nc")
+    p.add_argument("--plot", help="draw the profiles and the data over the best fit: FILE.png or FILE.html")
+    p.add_argument("--starts", type=int, default=4, help="local fits from the best points of a Sobol sample "
+                                                         "(default 4)")
+    p.add_argument("--seed", type=int, default=0, help="the Sobol sample's seed (default 0)")
+    p.set_defaults(func=_fit)
+
+
+def _add_data(sub):
+    p = sub.add_parser("data", help="data tables: write a template, check a table")
+    dsub = p.add_subparsers(dest="action", required=True)
+    d = dsub.add_parser("new", help="write the skeleton of a table, every field explained in comments")
+    d.add_argument("name", help="the table's name: DIR/NAME.csv and DIR/NAME.toml")
+    d.add_argument("--kind", default="measurement", help="measurement (the only kind with a template)")
+    d.add_argument("--dir", default="data", help="the folder (default: data)")
+    d.set_defaults(func=_data)
+    d = dsub.add_parser("check", help="validate a table, every problem at once, without computing anything")
+    d.add_argument("table", help="a CSV table with its sidecar TOML")
+    d.set_defaults(func=_data)
 
 
 def _add_plot(sub):
@@ -307,7 +425,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"bnp {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_add_point, _add_run, _add_store_commands, _add_thresholds, _add_workflow, _add_compare, _add_plot):
+    for add in (_add_point, _add_run, _add_store_commands, _add_thresholds, _add_workflow, _add_compare, _add_fit,
+                _add_data, _add_plot):
         add(sub)
     return parser
 

@@ -25,7 +25,8 @@ from .defaults import TRACER_PHI_RATIO
 from .validation import ParameterError
 
 __all__ = ["OBSERVATION_CURVES", "SIGNED_UNITS", "COLORS", "opts", "label", "is_log", "lines", "phase_diagram",
-           "layout", "save", "observations_on_thresholds"]
+           "layout", "save", "observations_on_thresholds", "parity_panels", "curve_panels", "regime_panel",
+           "comparison_figure", "profile_panels", "fit_figure"]
 
 #: the model curves :func:`observations_on_thresholds` draws where e, phi, phi_ratio are not assumed (Fig. 4's)
 OBSERVATION_CURVES = {"e": 0.95, "phi": 0.5, "phi_ratio": TRACER_PHI_RATIO}
@@ -392,3 +393,239 @@ def observations_on_thresholds(table, assume: dict, path) -> Path:
                                  linestyle="dashed"))
     obj = _style(hv.Overlay(elements).relabel(table.title), logx=True, logy=True, legend="right")
     return save(layout([obj]), path)
+
+
+_REGIME_NAMES = {1.0: "rises", -1.0: "sinks"}
+
+
+def _measured_dims(hv, name):
+    from .variables import PARAMETERS, VARIABLES
+
+    units, long_name = VARIABLES.get(name) or PARAMETERS[name]
+    suffix = f" [{units}]" if units and units != "1" else ""
+    return long_name + suffix
+
+
+def parity_panels(rows, title: str = "") -> list:
+    """Predicted against observed values, with the observations' error bars and the 1:1 line; one panel per
+    measured variable.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows of a comparison or fit (``variable``, ``observed``, ``uncertainty``, ``predicted``).
+    title : str, optional
+        Prefix of the panels' titles.
+
+    Returns
+    -------
+    list of holoviews.core.Dimensioned
+    """
+    hv = _hv()
+    panels = []
+    for name in dict.fromkeys(r["variable"] for r in rows if r["variable"] != "regime"):
+        obs = np.array([r["observed"] for r in rows if r["variable"] == name], dtype=float)
+        err = np.array([r["uncertainty"] for r in rows if r["variable"] == name], dtype=float)
+        pred = np.array([r["predicted"] for r in rows if r["variable"] == name], dtype=float)
+        ok = np.isfinite(pred)
+        text = _measured_dims(hv, name)
+        xdim, ydim = hv.Dimension("observed", label=f"observed {text}"), hv.Dimension("predicted",
+                                                                                  label=f"predicted {text}")
+        span = np.concatenate([obs - err, obs + err, pred[ok]])
+        lo, hi = float(np.min(span)), float(np.max(span))
+        log = bool(lo > 0 and hi / lo > 20)
+        line = np.geomspace(lo, hi, 50) if log else np.linspace(lo, hi, 50)
+        one = opts(hv.Curve((line, line), xdim, ydim, label="1:1"), color="#7f7f7f", linestyle="dashed")
+        bars = opts(hv.ErrorBars((obs[ok], pred[ok], err[ok]), xdim, [ydim, "xerr"], horizontal=True),
+                    color="#1f77b4")
+        points = hv.Scatter((obs[ok], pred[ok]), xdim, ydim, label=f"{name} ({ok.sum()} rows)") \
+            .opts(color="#1f77b4", s=18, backend="matplotlib").opts(color="#1f77b4", size=6, backend="bokeh")
+        panels.append(_style(hv.Overlay([one, bars, points]).relabel(f"{title}{name}: predicted vs observed"),
+                             logx=log, logy=log))
+    return panels
+
+
+def curve_panels(setup, rows, values=None, title: str = "", label: str = "model") -> list:
+    """Observations with error bars over the model curve, where the table varies one input only.
+
+    Parameters
+    ----------
+    setup : bnp.analysis.measurements.Setup
+        The table with its conditions resolved.
+    rows : list of dict
+        Rows of a comparison or fit.
+    values : dict, optional
+        Free parameters' values (a fit's best values).
+    title : str, optional
+        Prefix of the titles.
+    label : str, optional
+        The curve's legend entry.
+
+    Returns
+    -------
+    list of holoviews.core.Dimensioned
+        One panel per numeric measured variable; none if no input or more than one varies.
+    """
+    hv = _hv()
+    varying = setup.varying()
+    if len(varying) != 1:
+        return []
+    x = varying[0]
+    xs = np.asarray(setup.inputs[x], dtype=float)
+    log = bool(is_log(xs) or (xs.min() > 0 and xs.max() / xs.min() > 20))
+    grid = np.geomspace(xs.min(), xs.max(), 300) if log else np.linspace(xs.min(), xs.max(), 300)
+    model = setup.along(x, grid, values)
+    xdim = hv.Dimension(x, label=_measured_dims(hv, x))
+    panels = []
+    for name in dict.fromkeys(r["variable"] for r in rows if r["variable"] != "regime"):
+        series = next(s for s in setup.table.series if s.name == name)
+        px = xs[series.rows]
+        ydim = hv.Dimension(name, label=_measured_dims(hv, name))
+        curve = opts(hv.Curve((grid, model[name]), xdim, ydim, label=label), color="#d62728")
+        bars = opts(hv.ErrorBars((px, series.observed, series.sigma), xdim, [ydim, "yerr"]), color="#1f77b4")
+        points = hv.Scatter((px, series.observed), xdim, ydim, label="observed").opts(
+            color="#1f77b4", s=18, backend="matplotlib").opts(color="#1f77b4", size=6, backend="bokeh")
+        finite = np.concatenate([series.observed, model[name][np.isfinite(model[name])]])
+        logy = bool(finite.size > 0 and finite.min() > 0 and finite.max() / finite.min() > 20)
+        panels.append(_style(hv.Overlay([curve, bars, points]).relabel(f"{title}{name} against {x}"),
+                             logx=log, logy=logy))
+    return panels
+
+
+def regime_panel(setup, rows, values=None, title: str = ""):
+    """Regime observations in the (size ratio, density ratio) plane on the model's R_rho1/R_rho2 curves.
+
+    Parameters
+    ----------
+    setup : bnp.analysis.measurements.Setup
+        The table with its conditions resolved.
+    rows : list of dict
+        Rows of a comparison or fit.
+    values : dict, optional
+        Free parameters' values.
+    title : str, optional
+        Prefix of the title.
+
+    Returns
+    -------
+    holoviews.core.Dimensioned or None
+        None when the table has no regime observations.
+    """
+    hv = _hv()
+    series = next((s for s in setup.table.series if s.name == "regime"), None)
+    if series is None:
+        return None
+    args = {**setup.inputs, **(values or {})}
+    at = lambda name: np.broadcast_to(np.asarray(args[name], dtype=float), (setup.table.n,))[series.rows]
+    size = at("size_ratio")
+    dens = at("density_ratio") if setup.ratio == "density_ratio" else \
+        at("mass_ratio") / size ** setup.options["dimension"]
+    xdim = hv.Dimension("size_ratio", label="size ratio r_l/r_s")
+    ydim = hv.Dimension("density_ratio", label="density ratio rho_l/rho_s")
+    elements = []
+    constant = {n: at(n) for n in ("e", "phi", "phi_ratio") if args.get(n) is not None}
+    if all(np.ptp(v) == 0 for v in constant.values()) and "e" in constant:
+        sizes = np.geomspace(min(1.0, size.min()), max(size.max(), 1.5) * 1.2, 300)
+        t = exact_thresholds(e=float(constant["e"][0]), phi=float(at("phi")[0]), phi_ratio=float(at("phi_ratio")[0]),
+                             size_ratio=sizes, dimension=setup.options["dimension"],
+                             temperature=setup.options["temperature"])
+        for n, c in (("R_rho1", "#1f77b4"), ("R_rho2", "#d62728")):
+            elements.append(opts(hv.Curve((sizes, t[n].values), xdim, ydim, label=f"model {n}"), color=c))
+    predicted = {(r["id"]): r["predicted"] for r in rows if r["variable"] == "regime"}
+    for obs, marker, color in ((1.0, "^", "#2ca02c"), (-1.0, "v", "#9467bd")):
+        pick = series.observed == obs
+        ids = [setup.table.ids[i] for i in series.rows[pick]]
+        wrong = np.array([_REGIME_NAMES.get(predicted.get(i), predicted.get(i)) != _REGIME_NAMES[obs]
+                          for i in ids], dtype=bool)
+        for mask, suffix, fill in ((~wrong, "", color), (wrong, ", model disagrees", "#000000")):
+            if mask.any():
+                elements.append(hv.Scatter((size[pick][mask], dens[pick][mask]), xdim, ydim,
+                                           label=f"observed {_REGIME_NAMES[obs]}{suffix}")
+                                .opts(marker=marker, color=fill, s=30, backend="matplotlib")
+                                .opts(marker="triangle" if obs > 0 else "inverted_triangle", color=fill, size=9,
+                                      backend="bokeh"))
+    return _style(hv.Overlay(elements).relabel(f"{title}regime observations"), logx=True, logy=True,
+                  legend="right")
+
+
+def comparison_figure(setup, comparison, path) -> Path:
+    """The figure of ``bnp compare`` on a measurement table: parity plots, curves where one input varies, the
+    regime plane.
+
+    Parameters
+    ----------
+    setup : bnp.analysis.measurements.Setup
+        The table with its conditions resolved.
+    comparison : bnp.analysis.measurements.Comparison
+        Its comparison with the model.
+    path : str or path-like
+        ``.png`` or ``.html``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    panels = parity_panels(comparison.rows) + curve_panels(setup, comparison.rows)
+    regime = regime_panel(setup, comparison.rows)
+    panels += [regime] if regime is not None else []
+    return save(layout(panels), path)
+
+
+def profile_panels(result) -> list:
+    """The profile likelihood of each free parameter: Delta chi2 against its value, with the 68 % and 95 %
+    levels and the best value.
+
+    Parameters
+    ----------
+    result : bnp.analysis.fit.FitResult
+        From :func:`bnp.analysis.fit.fit`.
+
+    Returns
+    -------
+    list of holoviews.core.Dimensioned
+    """
+    hv = _hv()
+    panels = []
+    for name, p in result.parameters.items():
+        prof = result.profiles.get(name)
+        if not prof:
+            continue
+        xdim = hv.Dimension(name, label=_measured_dims(hv, name))
+        ydim = hv.Dimension("delta_chi2", label="profile chi2 - minimum")
+        curve = opts(hv.Curve((prof["value"], prof["delta_chi2"]), xdim, ydim, label="profile"), color="#1f77b4")
+        points = hv.Scatter((prof["value"], prof["delta_chi2"]), xdim, ydim).opts(
+            color="#1f77b4", s=10, backend="matplotlib").opts(color="#1f77b4", size=4, backend="bokeh")
+        levels = [opts(hv.HLine(t), color="#7f7f7f", linestyle="dashed") for t in (1.0, 3.841458820694124)]
+        best = opts(hv.VLine(p["value"]), color="#d62728")
+        se = f"{p['stderr']:.3g}" if np.isfinite(p["stderr"]) else "inf"
+        panels.append(_style(hv.Overlay([curve, points, *levels, best]).relabel(
+            f"{name} = {p['value']:.5g} (stderr {se}); 68 %, 95 % levels"), legend="best"))
+    return panels
+
+
+def fit_figure(setup, result, path) -> Path:
+    """The figure of ``bnp fit``: the profiles, and the data over the best-fit model.
+
+    Parameters
+    ----------
+    setup : bnp.analysis.measurements.Setup
+        The table with its conditions resolved (free parameters as placeholders).
+    result : bnp.analysis.fit.FitResult
+        From :func:`bnp.analysis.fit.fit`.
+    path : str or path-like
+        ``.png`` or ``.html``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    values = {n: p["value"] for n, p in result.parameters.items()}
+    best = ", ".join(f"{n}={v:.4g}" for n, v in values.items())
+    panels = profile_panels(result)
+    panels += curve_panels(setup, result.residuals, values, label=f"best fit ({best})") or \
+        parity_panels(result.residuals, "best fit: ")
+    regime = regime_panel(setup, result.residuals, values, "best fit: ")
+    panels += [regime] if regime is not None else []
+    return save(layout(panels), path)

@@ -8,7 +8,7 @@ from pathlib import Path
 from .defaults import __version__
 from .provenance import now_utc
 
-__all__ = ["claims_markdown", "write_report", "to_html"]
+__all__ = ["claims_markdown", "fits_markdown", "write_report", "to_html"]
 
 
 def _fmt(v, unit=""):
@@ -59,7 +59,49 @@ def claims_markdown(rows) -> str:
     return "\n".join(lines)
 
 
-def write_report(outputs, *, title, source, claims, figures=(), comparisons=(), cubes=(), factor=1):
+def fits_markdown(fits, rel=str) -> list[str]:
+    """The "Fits" section: per fit, each parameter with its intervals, the goodness of fit, the figure.
+
+    Parameters
+    ----------
+    fits : list of dict
+        ``id``, ``data``, ``parameters`` (as in FIT.json), ``chi2``, ``dof``, ``text`` and ``figure`` of each fit.
+    rel : callable, optional
+        Path -> the link written (relative to the report).
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
+    if not fits:
+        return []
+    parts = ["## Fits", "",
+             "Free inputs fitted to measurement tables by weighted least squares (multistart); intervals by profile "
+             "likelihood (Delta chi2 = 1 and 3.84), standard errors from the Jacobian. An interval end that is a "
+             "bound is not constrained on that side.", ""]
+    for f in fits:
+        parts += [f"### {f['id']}: {f['data']}", "",
+                  "| parameter | best | stderr | 68 % interval | 95 % interval | constrained |", "|---|---|---|---|---|---|"]
+        for name, p in f["parameters"].items():
+            se = "inf" if p["stderr"] is None else f"{p['stderr']:.3g}"
+            ci = lambda c, ok_lo, ok_hi: (f"[{c[0]:.5g}" if ok_lo else f"[bound {c[0]:g}") + ", " + \
+                (f"{c[1]:.5g}]" if ok_hi else f"bound {c[1]:g}]")
+            constrained = "yes" if p["constrained"] else ", ".join(
+                w for w, ok in (("not below", p["constrained_below"]), ("not above", p["constrained_above"]))
+                if not ok)
+            parts.append(f"| {name} | {p['value']:.6g} | {se} | "
+                         f"{ci(p['ci68'], p['constrained_below'], p['constrained_above'])} | "
+                         f"{ci(p['ci95'], p['constrained_below'], p['constrained_above'])} | {constrained} |")
+        per = f"{f['chi2'] / f['dof']:.4g}" if f["dof"] > 0 else "undefined"
+        parts += ["", f"chi2 = {f['chi2']:.6g}, dof = {f['dof']}, chi2/dof = {per}.", ""]
+        if f.get("figure"):
+            parts += [f"![{f['id']}]({rel(f['figure'])})", ""]
+        parts += ["```", f["text"].strip(), "```", ""]
+    return parts
+
+
+def write_report(outputs, *, title, source, claims, figures=(), comparisons=(), fits=(), cubes=(), factor=1):
     """Write the claims report as Markdown and HTML.
 
     Parameters
@@ -76,6 +118,8 @@ def write_report(outputs, *, title, source, claims, figures=(), comparisons=(), 
         ``title``, ``caption``, ``id`` and ``files`` (a PNG and an HTML file) of each figure.
     comparisons : list of dict, optional
         ``id``, ``data`` (the table), ``assumed`` (text) and ``summary`` (text) of each comparison.
+    fits : list of dict, optional
+        Each fit step's product (:func:`fits_markdown`).
     cubes : list of dict, optional
         ``id``, ``study``, ``hash`` and ``file`` of each cube.
     factor : int, optional
@@ -96,7 +140,10 @@ def write_report(outputs, *, title, source, claims, figures=(), comparisons=(), 
         parts += [f"**Reduced run** (`--coarsen {factor}`): range axes have about 1/{factor} of their points. "
                   f"Thresholds are refined with the model and do not depend on the grid; grid-read features "
                   f"(peak positions) are coarser.", ""]
-    parts += ["## Claims of the text", "", claims_markdown(claims), "", "## Figures", ""]
+    if claims:
+        parts += ["## Claims of the text", "", claims_markdown(claims), ""]
+    if figures:
+        parts += ["## Figures", ""]
     for f in figures:
         png = next(p for p in f["files"] if str(p).endswith(".png"))
         htm = next(p for p in f["files"] if str(p).endswith(".html"))
@@ -112,6 +159,7 @@ def write_report(outputs, *, title, source, claims, figures=(), comparisons=(), 
         for c in comparisons:
             parts += [f"### {c['id']}: {c['data']} (assumed: {c['assumed']})", "", "```", c["summary"].strip(),
                       "```", ""]
+    parts += fits_markdown(fits, rel)
     parts += ["## Cubes", "", "| step | study | spec hash | file |", "|---|---|---|---|"]
     for c in cubes:
         parts.append(f"| {c['id']} | {c['study']} | {c['hash']} | `{c['file']}` |")

@@ -289,7 +289,7 @@ PAPER = [
 ]
 
 #: the claim sets a report step can name (``claims = "paper"``)
-SETS = {"paper": PAPER}
+SETS = {"paper": PAPER, "none": []}   # "none": a report of comparisons and fits only
 
 
 def claim_set(name: str) -> list[Claim]:

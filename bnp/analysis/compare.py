@@ -30,13 +30,15 @@ ASSUMABLE = (*OPTIONAL, "size_ratio", "density_ratio")
 SAMPLES = 9
 
 
-def parse_assumptions(items) -> dict[str, list[float]]:
+def parse_assumptions(items, allowed=ASSUMABLE) -> dict[str, list[float]]:
     """Assumed values written as ``NAME=V[,V...][,NAME=V...]``.
 
     Parameters
     ----------
     items : list of str
         E.g. ``["e=0.9,0.95,phi=0.5"]``: a token with ``=`` starts a name, the others add values to it.
+    allowed : iterable of str, optional
+        The names allowed (default :data:`ASSUMABLE`, for observation tables).
 
     Returns
     -------
@@ -46,7 +48,7 @@ def parse_assumptions(items) -> dict[str, list[float]]:
     Raises
     ------
     bnp.validation.ParameterError
-        For parameter ``assume``: a name not in :data:`ASSUMABLE`, a value without a name, a value that is not a
+        For parameter ``assume``: a name not in ``allowed``, a value without a name, a value that is not a
         number.
     """
     out: dict[str, list[float]] = {}
@@ -59,8 +61,8 @@ def parse_assumptions(items) -> dict[str, list[float]]:
             if "=" in token:
                 name, _, token = token.partition("=")
                 name = name.strip()
-                if name not in ASSUMABLE:
-                    raise ParameterError("assume", name, f"allowed {', '.join(ASSUMABLE)}")
+                if name not in allowed:
+                    raise ParameterError("assume", name, f"allowed {', '.join(allowed)}")
                 out[name] = []
             if name is None:
                 raise ParameterError("assume", token, "allowed NAME=VALUE[,VALUE...], e.g. e=0.9,0.95,phi=0.5")

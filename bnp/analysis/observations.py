@@ -20,12 +20,11 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import math
-import tomllib
 from pathlib import Path
 
-from ..cube.spec import SpecError, read_text
+from ..cube.spec import read_text
 from ..validation import check_keys
+from .tables import TableError, check_source, parse_number, read_sidecar, table_paths
 
 __all__ = ["RANGES", "COMMON", "OPTIONAL", "KINDS", "PRECISIONS", "REQUIRED_NUMBERS", "SIDECAR_KEYS",
            "TableError", "Table", "load_table"]
@@ -46,16 +45,6 @@ KINDS = {
 PRECISIONS = ("printed-value", "quoted-by-seed", "read-off-figure", "measured", "qualitative")
 REQUIRED_NUMBERS = {"threshold": ("value",)}      # a rise-time peak position may be unknown
 SIDECAR_KEYS = ("kind", "title", "source", "columns", "conditions")
-
-
-class TableError(SpecError):
-    """An observation table with problems.
-
-    Parameters
-    ----------
-    problems : list of str
-        One line per problem, ``FILE:row N:column: found ...; allowed ...``.
-    """
 
 
 @dataclasses.dataclass(frozen=True)
@@ -85,20 +74,13 @@ class Table:
     rows: tuple[dict, ...]
 
 
-def _number(text, where, problems, low=None, allow_zero=True):
-    try:
-        x = float(text)
-    except ValueError:
-        problems.append(f"{where}: found {text!r}; allowed a number or an empty cell")
-        return None
-    if not math.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
-        problems.append(f"{where}: found {text!r}; allowed a finite number >= 0")
-        return None
-    return x
+def _number(text, where, problems, allow_zero=True):
+    test = (lambda x: x >= 0) if allow_zero else (lambda x: x > 0)
+    return parse_number(text, where, problems, "a finite number >= 0", test)
 
 
-def load_table(path) -> Table:
-    """Read and validate an observation table (CSV with its sidecar TOML).
+def load_table(path):
+    """Read and validate a data table (CSV with its sidecar TOML), of any kind.
 
     Parameters
     ----------
@@ -107,23 +89,26 @@ def load_table(path) -> Table:
 
     Returns
     -------
-    Table
+    Table or bnp.analysis.measurements.MeasurementTable
+        A :class:`Table` for the kinds of :data:`KINDS`; a ``measurement`` table is read by
+        :func:`bnp.analysis.measurements.load_measurements`.
 
     Raises
     ------
     TableError
         Listing every problem at once, one line each: ``FILE:row N:column: found ...; allowed ...``.
     """
-    path = Path(path)
-    if path.suffix == ".toml":
-        path = path.with_suffix(".csv")
-    meta_path = path.with_suffix(".toml")
+    from .measurements import MEASUREMENT, load_measurements
+
+    path, meta_path = table_paths(path)
     problems: list[str] = []
-    meta = _read_sidecar(meta_path)
+    meta = read_sidecar(meta_path, (*KINDS, MEASUREMENT))
     kind = meta["kind"]
+    if kind == MEASUREMENT:
+        return load_measurements(path, meta)
     columns = meta.get("columns", {})
     reader = csv.DictReader(read_text(path, TableError).splitlines())
-    _check_source(meta, meta_path, problems)
+    check_source(meta, meta_path, SIDECAR_KEYS, problems)
     _check_header(reader.fieldnames or [], kind, columns, path, meta_path, problems)
     rows, ids = [], set()
     for n, raw in enumerate(reader, start=2):
@@ -134,26 +119,6 @@ def load_table(path) -> Table:
         raise TableError(problems)
     return Table(path, kind, meta.get("title", path.stem), meta.get("source", {}), columns,
                  meta.get("conditions", {}), tuple(rows))
-
-
-def _read_sidecar(meta_path) -> dict:
-    try:
-        meta = tomllib.loads(read_text(meta_path, TableError))
-    except tomllib.TOMLDecodeError as exc:
-        raise TableError([f"{meta_path}: not valid TOML: {exc}"]) from None
-    if meta.get("kind") not in KINDS:
-        raise TableError([f"{meta_path}: kind: found {meta.get('kind')!r}; allowed {', '.join(KINDS)}"])
-    return meta
-
-
-def _check_source(meta, meta_path, problems):
-    check_keys(f"{meta_path}: ", meta, SIDECAR_KEYS, problems=problems)
-    source = meta.get("source", {})
-    for key in ("citation", "obtained"):
-        if not isinstance(source.get(key), str) or not source[key].strip():
-            problems.append(f"{meta_path}: source.{key}: missing; every table says where its numbers come from")
-    if "doi" not in source:
-        problems.append(f"{meta_path}: source.doi: missing (give \"\" if there is none)")
 
 
 def _check_header(header, kind, columns, path, meta_path, problems):

@@ -23,7 +23,7 @@ from .keys import code_hash, step_key
 
 __all__ = ["PANEL_KEYS", "REFERENCES", "FIGURE_STYLES", "PRODUCT_KINDS", "Outcome", "StepKind", "STEPS",
            "register", "references", "run_step", "thresholds_step", "figure_step", "build_figure",
-           "stack_thresholds", "compare_step", "report_step"]
+           "stack_thresholds", "compare_step", "fit_step", "report_step"]
 
 #: options of a figure panel
 PANEL_KEYS = {"y", "title", "x", "by", "sel", "cube", "thresholds", "threshold_vars", "hline", "logy", "logx",
@@ -325,17 +325,96 @@ def compare_step(ctx, step) -> Outcome:
     data = ctx.wf.path.parent / o["data"]
     assume = {k: list(np.atleast_1d(v)) for k, v in o.get("assume", {}).items()}
     key = step_key("compare", o, data.read_text(), data.with_suffix(".toml").read_text(),
-                   code_hash("bnp.analysis.compare", "bnp.analysis.observations", functions=[compare_step]))
+                   code_hash("bnp.analysis.compare", "bnp.analysis.observations", "bnp.analysis.measurements",
+                             functions=[compare_step]))
     out = ctx.out / "compare" / f"{step.id}.csv"
     text = ctx.out / "compare" / f"{step.id}.txt"
     skipped = ctx.fresh(step, key)
     if not skipped:
         out.parent.mkdir(parents=True, exist_ok=True)
         table = load_table(data)
-        results = compare(table, assume)
-        write(results, out)
-        text.write_text(f"{table.title}\n{table.source.get('citation', '')}\n\n{summary(results)}\n")
+        if table.kind == "measurement":
+            from ..analysis.measurements import compare_measurements, comparison_text, write_comparison
+
+            result = compare_measurements(table, assume)
+            write_comparison(result, out)
+            body = comparison_text(result)
+        else:
+            results = compare(table, assume)
+            write(results, out)
+            body = summary(results)
+        text.write_text(f"{table.title}\n{table.source.get('citation', '')}\n\n{body}\n")
     return Outcome(key, [out, text], text.read_text(), skipped)
+
+
+# --- fit -----------------------------------------------------------------------------------------------------------
+def _check_fit(where, options, folder, problems):
+    """The table exists and is a valid measurement table; ``free`` and ``assume`` are consistent with it."""
+    from ..analysis.fit import check_free
+    from ..analysis.measurements import load_measurements, resolve
+    from ..analysis.tables import TableError
+
+    _check_file("data")(where, options, folder, problems)
+    free, assume = options.get("free"), options.get("assume", {})
+    if not isinstance(free, dict) or not isinstance(assume, dict):
+        problems.append(f"{where}: free and assume: allowed tables, free NAME = [LO, HI], assume NAME = VALUE")
+        return
+    if problems or not isinstance(options.get("data"), str):
+        return
+    try:
+        free = check_free(free)
+        resolve(load_measurements(folder / options["data"]), assume, free)
+    except TableError as exc:
+        problems.extend(exc.problems)
+    except ParameterError as exc:
+        problems.append(f"{where}.{exc.parameter}: {exc}")
+
+
+@register("fit", required={"data", "free"}, optional={"assume", "starts", "seed"}, check=_check_fit)
+def fit_step(ctx, step) -> Outcome:
+    """Free model inputs fitted to a measurement table (``data``; ``free``: a table NAME = [LO, HI];
+    ``assume``: NAME = VALUE; ``starts``, ``seed`` as for ``bnp fit``).
+
+    Writes ``OUT/fit/ID.json``, ``ID.nc``, ``ID.txt`` and the figure ``ID.png``.
+
+    Parameters
+    ----------
+    ctx : bnp.workflow.runner.Runner
+        The running workflow (its folders, keys, outputs and products so far).
+    step : bnp.workflow.runner.Step
+        This step.
+
+    Returns
+    -------
+    Outcome
+        Its product: ``text`` (the summary), ``parameters``, ``chi2``, ``dof``, ``figure``.
+    """
+    import json
+
+    from ..analysis.fit import fit, fit_text, write_fit
+    from ..analysis.measurements import load_measurements, resolve
+    from ..plots import fit_figure
+
+    o = step.options
+    data = ctx.wf.path.parent / o["data"]
+    key = step_key("fit", o, data.read_text(), data.with_suffix(".toml").read_text(),
+                   code_hash("bnp.analysis.fit", "bnp.analysis.measurements", "bnp.plots", functions=[fit_step]))
+    folder = ctx.out / "fit"
+    paths = {s: folder / f"{step.id}.{s}" for s in ("json", "nc", "txt", "png")}
+    skipped = ctx.fresh(step, key)
+    if not skipped:
+        folder.mkdir(parents=True, exist_ok=True)
+        table = load_measurements(data)
+        free = {k: tuple(v) for k, v in o["free"].items()}
+        result = fit(table, free, o.get("assume", {}), starts=o.get("starts", 4), seed=o.get("seed", 0))
+        write_fit(result, paths["json"])
+        write_fit(result, paths["nc"])
+        paths["txt"].write_text(f"{table.title}\n{table.source.get('citation', '')}\n\n{fit_text(result)}\n")
+        fit_figure(resolve(table, o.get("assume", {}), free), result, paths["png"])
+    record = json.loads(paths["json"].read_text())
+    product = {"text": paths["txt"].read_text(), "parameters": record["parameters"], "chi2": record["chi2"],
+               "dof": record["dof"], "figure": paths["png"], "data": o["data"]}
+    return Outcome(key, list(paths.values()), product, skipped)
 
 
 # --- report --------------------------------------------------------------------------------------------------------
@@ -386,10 +465,11 @@ def report_step(ctx, step) -> Outcome:
         comparisons = [{"id": s.id, "data": s.options["data"], "summary": ctx.products[s.id],
                         "assumed": ", ".join(f"{k} = {v}" for k, v in s.options.get("assume", {}).items())}
                        for s in steps if s.kind == "compare"]
+        fits = [{"id": s.id, **ctx.products[s.id]} for s in steps if s.kind == "fit"]
         cubes = [{"id": s.id, "study": ctx.products[s.id].attrs.get("study"),
                   "hash": ctx.products[s.id].attrs.get("spec_hash"), "file": ctx.outputs[s.id][0]}
                  for s in steps if s.kind == "run"]
         rows = evaluate_claims(claim_set(o["claims"]), ctx.products)
         write_report(outputs, title=o.get("title", ctx.wf.title), source=ctx.wf.path, claims=rows,
-                     figures=figures, comparisons=comparisons, cubes=cubes, factor=ctx.factor)
+                     figures=figures, comparisons=comparisons, fits=fits, cubes=cubes, factor=ctx.factor)
     return Outcome(key, outputs, None, skipped)
