@@ -90,7 +90,8 @@ def fits_markdown(fits, rel=str) -> list[str]:
             constrained = "yes" if p["constrained"] else ", ".join(
                 w for w, ok in (("not below", p["constrained_below"]), ("not above", p["constrained_above"]))
                 if not ok)
-            parts.append(f"| {name} | {p['value']:.6g} | {se} | "
+            best = f"{p['value']:.6g}" if p["constrained_below"] or p["constrained_above"] else "not constrained"
+            parts.append(f"| {name} | {best} | {se} | "
                          f"{ci(p['ci68'], p['constrained_below'], p['constrained_above'])} | "
                          f"{ci(p['ci95'], p['constrained_below'], p['constrained_above'])} | {constrained} |")
         per = f"{f['chi2'] / f['dof']:.4g}" if f["dof"] > 0 else "undefined"

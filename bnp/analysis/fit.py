@@ -8,7 +8,7 @@ The objective is
 the second term the regime likelihood of :func:`bnp.analysis.measurements.regime_scores` (z_i: the signed
 distance of the row from the threshold in ln density ratio over the ratio's uncertainty; a row far on the wrong
 side adds about z_i^2, so phase-diagram points alone constrain e or phi). It is minimised within the bounds by
-:func:`scipy.optimize.least_squares` (trust-region reflective) from several starts: the best points of a
+``scipy.optimize.least_squares`` (trust-region reflective) from several starts: the best points of a
 scrambled Sobol sample of the box, so that a local minimum is not taken for the answer. Each evaluation is one
 call of the kernel over all rows.
 
@@ -16,7 +16,7 @@ For each free parameter: the best value; the 68 % and 95 % confidence intervals 
 profile chi2, minimised over the other free parameters, rises by 1 and by 3.84 above the minimum); the standard
 error from the Jacobian at the best fit (unscaled: the uncertainties are taken as given). An interval that
 reaches a bound is "not constrained on that side" and its end is the bound itself, never a tight number. A
-prediction that is not finite (a rise time on a threshold) makes its residual :data:`NONFINITE_RESIDUAL`.
+prediction that is not finite (a rise time on a threshold) makes its residual :data:`bnp.analysis.fit.NONFINITE_RESIDUAL`.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ __all__ = ["LEVELS", "NONFINITE_RESIDUAL", "parse_free", "check_free", "Objectiv
 
 #: Delta chi2 of the profile-likelihood intervals (chi2 quantiles with one degree of freedom)
 LEVELS = {"ci68": 1.0, "ci95": 3.841458820694124}
+#: the residual a fit gives a prediction that is not finite
 NONFINITE_RESIDUAL = 1e3
 
 
@@ -457,7 +458,7 @@ def _profile(objective, i, best_u, best_chi2, step):
     """Profile of parameter i: intervals per level, the points computed, and a better minimum if one was met.
 
     From the best fit outwards on each side (first step ``step``, in scaled units, doubling) until the profile
-    rises by each level of :data:`LEVELS`, then :func:`scipy.optimize.brentq` between the last point below and
+    rises by each level of :data:`LEVELS`, then ``scipy.optimize.brentq`` between the last point below and
     the first above; a side that reaches its bound first is not constrained there.
     """
     from scipy.optimize import brentq
@@ -594,6 +595,10 @@ def fit_text(result: FitResult) -> str:
     for name, p in result.parameters.items():
         lo, hi = p["bounds"]
         se = f"{p['stderr']:.3g}" if math.isfinite(p["stderr"]) else "inf"
+        if not (p["constrained_below"] or p["constrained_above"]):
+            lines.append(f"  {name}: not constrained; every value in [{lo:g}, {hi:g}] fits within the 95 % level "
+                         f"(the optimiser stopped at {p['value']:.4g}, which means nothing)")
+            continue
         lines.append(f"  {name} = {p['value']:.6g} {p['units'] if p['units'] != '1' else ''}".rstrip()
                      + f"   stderr {se}   bounds [{lo:g}, {hi:g}]")
         for level in LEVELS:

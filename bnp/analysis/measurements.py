@@ -113,6 +113,8 @@ class MeasurementTable:
         Input column -> float array over the rows (NaN: an empty cell).
     series : tuple of Series
         The measured variables.
+    kind : str, optional
+        Always ``"measurement"`` (as :class:`bnp.analysis.observations.Table` has a ``kind``).
     """
 
     path: Path
@@ -133,7 +135,18 @@ class MeasurementTable:
         return len(self.ids)
 
     def given(self, name: str) -> bool:
-        """Whether the table gives input ``name`` (a column with a value, or ``[conditions]``)."""
+        """Whether the table gives an input.
+
+        Parameters
+        ----------
+        name : str
+            An input of :data:`INPUTS`.
+
+        Returns
+        -------
+        bool
+            True if a column holds a value of it, or ``[conditions]`` sets it.
+        """
         return name in self.conditions or (name in self.inputs and bool(np.isfinite(self.inputs[name]).any()))
 
 

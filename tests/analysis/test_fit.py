@@ -92,7 +92,7 @@ def test_a_parameter_the_data_do_not_constrain_is_reported_as_not_constrained(tm
     assert not d["constrained"] and not d["constrained_below"] and not d["constrained_above"]
     assert d["ci95"] == [0.1, 1.0] and d["ci68"] == [0.1, 1.0] and math.isinf(d["stderr"])
     assert r.parameters["e"]["constrained"]
-    assert "not constrained below (reaches 0.1), not constrained above (reaches 1)" in fit_text(r)
+    assert "drag_prefactor: not constrained; every value in [0.1, 1] fits" in fit_text(r)
 
 
 def test_an_interval_that_reaches_a_bound_is_not_constrained_on_that_side(tmp_path):

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+import bnp
+
 from bnp.analysis.claims import PAPER, evaluate_claims
 from bnp.analysis.tools import printed_precision as precision
 from bnp.cli import main
@@ -176,7 +178,7 @@ def test_each_claim_takes_one_product_per_declared_step_and_all_compute_on_the_p
 def test_step_kinds_are_registered_with_their_options():
     from bnp.workflow.steps import STEPS
 
-    assert list(STEPS) == ["run", "thresholds", "figure", "compare", "report"]
+    assert list(STEPS) == ["run", "thresholds", "figure", "compare", "fit", "report"]
     assert STEPS["thresholds"].required == {"cube"} and "level" in STEPS["thresholds"].optional
 
 
@@ -219,3 +221,69 @@ def test_step_keys_cover_the_code_the_step_runs_even_in_other_modules():
     assert "bnp.cube.query" in code_closure("bnp.plots")
     assert "bnp.analysis.tools" in code_closure("bnp.analysis.claims", "bnp.report")
     assert "bnp.physics.temperature" in code_closure("bnp.analysis.thresholds")
+
+
+def test_a_fit_step_and_a_measurement_comparison_reach_the_report_and_are_cached(tmp_path):
+    """A SYNTHETIC measurement table (tests/analysis/synthetic.py), fitted and compared in a workflow."""
+    import sys
+
+    import numpy as np
+
+    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
+    from synthetic import noisy, write_table
+
+    m = np.geomspace(0.5, 50, 12)
+    T = bnp.evaluate(e=0.93, phi=0.5, phi_ratio=1e-8, size_ratio=2.0, mass_ratio=m).T_ratio.values
+    obs, sig = noisy(T, 0.02, np.random.default_rng(4))
+    write_table(tmp_path / "data", "tr", {"mass_ratio": m}, {"T_ratio": obs}, errors={"T_ratio": sig},
+                conditions={"phi": 0.5, "phi_ratio": 1e-8, "size_ratio": 2.0})
+    wf = tmp_path / "fit.toml"
+    wf.write_text("""
+name = "fit"
+[[steps]]
+id = "cmp"
+kind = "compare"
+data = "data/tr.csv"
+assume = { e = 0.93 }
+[[steps]]
+id = "e-fit"
+kind = "fit"
+data = "data/tr.csv"
+free = { e = [0.5, 1.0], drag_prefactor = [0.1, 1.0] }
+[[steps]]
+id = "report"
+kind = "report"
+claims = "none"
+""")
+    logs = []
+    kw = dict(store=tmp_path / "store", out=tmp_path / "out", log=logs.append)
+    outputs = run_workflow(wf, **kw)
+    fit_json = json.loads(Path(next(p for p in outputs["e-fit"] if str(p).endswith(".json"))).read_text())
+    assert fit_json["parameters"]["e"]["constrained"] and not fit_json["parameters"]["drag_prefactor"]["constrained"]
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "## Fits" in report and "| e | 0.9" in report and "| drag_prefactor | not constrained |" in report
+    assert "not below, not above" in report and "![e-fit](fit/e-fit.png)" in report
+    assert "## Comparison with experiments" in report and "chi2/N" in report and "## Claims" not in report
+    logs.clear()
+    run_workflow(wf, **kw)
+    assert len(logs) == 3 and all("unchanged, not redone" in m for m in logs)
+
+
+@pytest.mark.parametrize("free, words", [
+    ('{ rho = [0, 1] }', "steps.f.free: free='rho': not a model input"),
+    ('{ e = [1, 0.5] }', "allowed LO < HI"),
+    ('{ phi = [0.1, 0.6] }', "both free and fixed by the table"),
+])
+def test_a_bad_fit_step_is_refused_when_the_workflow_loads(tmp_path, free, words):
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
+    from synthetic import write_table
+
+    write_table(tmp_path, "tr", {"mass_ratio": [1.0, 2.0]}, {"T_ratio": [1.0, 1.1]}, errors={"T_ratio": [0.1, 0.1]},
+                conditions={"phi": 0.5, "phi_ratio": 1e-8, "size_ratio": 2.0})
+    wf = tmp_path / "w.toml"
+    wf.write_text(f'name = "w"\n[[steps]]\nid = "f"\nkind = "fit"\ndata = "tr.csv"\nfree = {free}\n')
+    with pytest.raises(WorkflowError) as info:
+        load_workflow(wf)
+    assert any(words in p for p in info.value.problems), info.value.problems
