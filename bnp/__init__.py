@@ -6,7 +6,7 @@ The package is layered by role; each layer imports only the layers listed before
 - :mod:`bnp.defaults`, :mod:`bnp.variables`, :mod:`bnp.validation`, :mod:`bnp.provenance`, :mod:`bnp.model`:
   shared facts, names and units, input checks, and :func:`bnp.evaluate`;
 - :mod:`bnp.cube`: study specs, grids, the netCDF store, running studies, slicing cubes;
-- :mod:`bnp.analysis`: thresholds, observation tables, comparisons, the paper's claims;
+- :mod:`bnp.analysis`: thresholds, observation and measurement tables, comparisons, fits, the paper's claims;
 - :mod:`bnp.plots`, :mod:`bnp.report`: figures and the claims report;
 - :mod:`bnp.workflow`: declarative workflows of registered step kinds;
 - :mod:`bnp.cli`: the ``bnp`` command.
@@ -30,6 +30,8 @@ __getattr__, __dir__, __all__ = lazy_loader.attach(
         "cube.study": ["run_study"],
         "cube.grid": ["study_dataset"],
         "analysis.thresholds": ["thresholds", "exact_thresholds", "critical_size_ratio"],
+        "analysis.fit": ["fit"],
+        "analysis.measurements": ["compare_measurements"],
     },
 )
 __all__ = [*__all__, "MODEL_VERSION", "__version__"]

@@ -472,6 +472,7 @@ def main(argv=None) -> int:
         0 on success, 2 for bad input (one line per problem on stderr), 1 for a failure of bnp itself,
         130 when interrupted.
     """
+    import os
     import signal
 
     from .cube.spec import SpecError  # (TableError and WorkflowError are SpecErrors: one line per problem)
@@ -498,6 +499,9 @@ def main(argv=None) -> int:
             raise
         print(f"bnp {args.command}: {flag_message(exc, args.command)}", file=sys.stderr)
         return 2
+    except BrokenPipeError:                         # the reader of standard output went away (| head)
+        sys.stdout = open(os.devnull, "w")
+        return 141
     except KeyboardInterrupt as exc:
         detail = f": {exc.args[0]}" if exc.args else ""
         print(f"bnp {args.command}: interrupted{detail}", file=sys.stderr)

@@ -827,7 +827,10 @@ def comparison_text(cmp: Comparison, max_rows: int = 40) -> str:
     lines = [f"predictions: {cmp.predictions}"]
     if cmp.notes:
         lines.append("not given by the table: " + "; ".join(cmp.notes))
-    lines += ["", f"{'variable':<12} {'N':>5} {'chi2':>12} {'chi2/N':>9} {'RMS rel. error':>15}"]
+    if any(name != "regime" for name in cmp.summary):
+        lines += ["", f"{'variable':<12} {'N':>5} {'chi2':>12} {'chi2/N':>9} {'RMS rel. error':>15}"]
+    else:
+        lines.append("")
     for name, s in cmp.summary.items():
         if name == "regime":
             continue
