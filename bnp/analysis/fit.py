@@ -402,7 +402,7 @@ def fit(table, free, assume=None, *, starts: int = 4, seed: int = 0, profiles: b
     table : MeasurementTable or str or path-like
         A measurement table (:mod:`bnp.analysis.measurements`).
     free : dict
-        Name -> (lo, hi): the inputs to fit and their bounds (:func:`check_free`); any input the table does not
+        Name -> (lo, hi): the inputs to fit and their bounds (:func:`bnp.analysis.fit.check_free`); any input the table does not
         give (e, e_ll, e_ls, e_ss, phi, phi_ratio, drag_prefactor, Gamma, amplitude_ratio, bed_height, ...).
     assume : dict, optional
         Name -> one number, for the other inputs the table does not give.
@@ -415,12 +415,12 @@ def fit(table, free, assume=None, *, starts: int = 4, seed: int = 0, profiles: b
 
     Returns
     -------
-    FitResult
+    bnp.analysis.fit.FitResult
 
     Raises
     ------
     bnp.validation.ParameterError
-        For ``free`` or ``assume``: see :func:`check_free` and :func:`bnp.analysis.measurements.resolve`; also if
+        For ``free`` or ``assume``: see :func:`bnp.analysis.fit.check_free` and :func:`bnp.analysis.measurements.resolve`; also if
         the table has fewer measurements than free parameters.
     """
     if not isinstance(table, MeasurementTable):

@@ -645,16 +645,16 @@ def compare_measurements(table, assume=None, cube=None) -> Comparison:
         One number per input the table does not give.
     cube : xarray.Dataset, optional
         Take the predictions from this cube (linear interpolation, no extrapolation:
-        :func:`cube_predictions`) instead of evaluating the model.
+        :func:`bnp.analysis.measurements.cube_predictions`) instead of evaluating the model.
 
     Returns
     -------
-    Comparison
+    bnp.analysis.measurements.Comparison
 
     Raises
     ------
     bnp.validation.ParameterError
-        For ``assume`` (:func:`resolve`) or ``cube`` (:func:`cube_predictions`).
+        For ``assume`` (:func:`bnp.analysis.measurements.resolve`) or ``cube`` (:func:`bnp.analysis.measurements.cube_predictions`).
     """
     if not isinstance(table, MeasurementTable):
         table = load_measurements(table)
