@@ -174,17 +174,28 @@ def _plot(args) -> int:
     return 0
 
 
-def _check_suffix(option, path, allowed):
-    if path and not str(path).endswith(allowed):
+def _check_suffix(option, path, allowed, table=None):
+    """Refuse an output path before anything is computed: another suffix, a folder, the table itself."""
+    from pathlib import Path
+
+    if not path:
+        return
+    if not str(path).endswith(allowed):
         raise UsageError(f"{option} {path}: allowed {' or '.join('FILE' + a for a in allowed)}")
+    if Path(path).is_dir():
+        raise UsageError(f"{option} {path}: a folder; allowed a file name")
+    if table is not None:
+        csv = Path(table).with_suffix(".csv").resolve()
+        if Path(path).resolve() in (csv, csv.with_suffix(".toml")):
+            raise UsageError(f"{option} {path}: that is the table itself; allowed another file")
 
 
 def _compare(args) -> int:
     from .analysis import compare as cmp
     from .analysis.observations import load_table
 
-    _check_suffix("-o", args.output, (".csv", ".nc"))
-    _check_suffix("--plot", args.plot, (".png", ".html"))
+    _check_suffix("-o", args.output, (".csv", ".nc"), args.table)
+    _check_suffix("--plot", args.plot, (".png", ".html"), args.table)
     table = load_table(args.table)
     print(f"{table.title}\n{table.source.get('citation', '')}\n")
     if table.kind == "measurement":
@@ -212,7 +223,12 @@ def _compare_measurements(args, table) -> int:
     if args.cube:
         from .cube.store import open_cube
 
-        cube = open_cube(args.cube, args.store)
+        try:
+            cube = open_cube(args.cube, args.store)
+        except FileNotFoundError:
+            raise
+        except OSError as exc:
+            raise UsageError(f"--cube {args.cube}: not a netCDF cube ({exc.strerror or exc})") from None
     result = ms.compare_measurements(table, assume, cube)
     print(ms.comparison_text(result))
     if args.output:
@@ -229,8 +245,8 @@ def _fit(args) -> int:
     from .analysis import measurements as ms
     from .analysis.compare import parse_assumptions
 
-    _check_suffix("-o", args.output, (".json", ".nc"))
-    _check_suffix("--plot", args.plot, (".png", ".html"))
+    _check_suffix("-o", args.output, (".json", ".nc"), args.table)
+    _check_suffix("--plot", args.plot, (".png", ".html"), args.table)
     free = ft.parse_free(args.free)
     table = ms.load_measurements(args.table)
     assume = {k: v[0] if len(v) == 1 else v for k, v in parse_assumptions(args.assume, ms.INPUTS).items()}
@@ -271,10 +287,10 @@ def _data(args) -> int:
 
 def _given(table, name) -> bool:
     if name == "e":
-        return table.given("e") or all(table.given(p) for p in ("e_ll", "e_ls", "e_ss"))
+        return table.complete("e") or all(table.complete(p) for p in ("e_ll", "e_ls", "e_ss"))
     if " or " in name:
-        return any(table.given(n) for n in name.split(" or "))
-    return table.given(name)
+        return any(table.complete(n) for n in name.split(" or "))
+    return table.complete(name)
 
 
 DESCRIPTION = ("bnp: Brazil-nut segregation from the kinetic theory of Alam, Trujillo & Herrmann (2006). Bad input: "
@@ -492,7 +508,8 @@ def main(argv=None) -> int:
     except FileNotFoundError as exc:
         if args.debug:
             raise
-        print(f"bnp {args.command}: {exc.args[0] if exc.args else exc}", file=sys.stderr)
+        what = f"{exc.filename}: {exc.strerror}" if exc.filename else (exc.args[0] if exc.args else exc)
+        print(f"bnp {args.command}: {what}", file=sys.stderr)
         return 2
     except (ValueError, UsageError) as exc:
         if args.debug:

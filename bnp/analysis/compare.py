@@ -63,6 +63,8 @@ def parse_assumptions(items, allowed=ASSUMABLE) -> dict[str, list[float]]:
                 name = name.strip()
                 if name not in allowed:
                     raise ParameterError("assume", name, f"allowed {', '.join(allowed)}")
+                if name in out:
+                    raise ParameterError("assume", name, "given twice; give its values once (NAME=V1,V2)")
                 out[name] = []
             if name is None:
                 raise ParameterError("assume", token, "allowed NAME=VALUE[,VALUE...], e.g. e=0.9,0.95,phi=0.5")

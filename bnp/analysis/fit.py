@@ -430,8 +430,8 @@ def fit(table, free, assume=None, *, starts: int = 4, seed: int = 0, profiles: b
     objective = Objective(setup, free)
     n = objective.n_numeric + objective.n_regime
     if n < len(free):
-        raise ParameterError("free", ", ".join(free), f"{len(free)} free parameters and only {n} measurements",
-                             "is")
+        raise ParameterError("free", ", ".join(free), f"{len(free)} free parameters and only {n} measurements; "
+                                                      f"allowed at most {n} free parameters", "about")
     ends = [_minimise(objective, u0) for u0 in _starts(objective, max(1, starts), seed)]
     best_u, best_chi2, best_res = min(ends, key=lambda t: t[1])
     notes = setup.notes()

@@ -134,8 +134,22 @@ class MeasurementTable:
         """The number of rows."""
         return len(self.ids)
 
+    def complete(self, name: str) -> bool:
+        """Whether the table gives an input in every row (a full column, or ``[conditions]``).
+
+        Parameters
+        ----------
+        name : str
+            An input of :data:`INPUTS`.
+
+        Returns
+        -------
+        bool
+        """
+        return name in self.conditions or (name in self.inputs and bool(np.isfinite(self.inputs[name]).all()))
+
     def given(self, name: str) -> bool:
-        """Whether the table gives an input.
+        """Whether the table gives an input in any row.
 
         Parameters
         ----------
@@ -177,15 +191,15 @@ def load_measurements(path, meta=None) -> MeasurementTable:
     meta = read_sidecar(meta_path, (MEASUREMENT,)) if meta is None else meta
     problems: list[str] = []
     check_source(meta, meta_path, SIDECAR_KEYS, problems)
-    header, raw = read_rows(path)
+    header, raw = read_rows(path, problems)
     columns = meta.get("columns", {}) if isinstance(meta.get("columns", {}), dict) else {}
     measured = _check_header(header, columns, path, meta_path, problems)
     conditions, descriptions = _conditions(meta.get("conditions", {}), meta_path, problems)
     ids, lines, inputs, values = _cells(raw, header, measured, path, problems)
     rules = _uncertainty_rules(meta.get("uncertainty", {}), measured, meta_path, problems)
     series = [_series(name, values, rules.get(name), ids, lines, path, problems) for name in measured]
-    for i in range(len(ids)):
-        if not any(i in s.rows for s in series if s is not None):
+    for i, cells in enumerate(raw):
+        if measured and not any(cells.get(name) for name in measured):
             problems.append(f"{path}:row {lines[i]}: no measured value; every row measures something")
     if not raw:
         problems.append(f"{path}: no rows; every row is one measured condition")
@@ -263,7 +277,7 @@ def _cells(raw, header, measured, path, problems):
     inputs = {name: np.full(len(raw), np.nan) for name in header if name in INPUTS}
     values = {name: [None] * len(raw) for name in header if name.removesuffix("_err") in MEASURABLE}
     for i, cells in enumerate(raw):
-        line = i + 2
+        line = cells[None]
         where = f"{path}:row {line}"
         rid = cells.get("id", "") or f"row {line}"
         if rid in seen:
@@ -363,6 +377,8 @@ class Setup:
         Input -> where its value comes from: ``table``, ``conditions``, ``assumed``, ``free``, ``default``.
     ratio : str
         ``density_ratio`` or ``mass_ratio``: the one the rows give.
+    filled : list of str, optional
+        Assumptions that filled empty cells.
     """
 
     table: MeasurementTable
@@ -370,6 +386,7 @@ class Setup:
     options: dict
     sources: dict
     ratio: str
+    filled: list = dataclasses.field(default_factory=list)
 
     def evaluate(self, values=None, rows=None) -> dict:
         """Every model output at every row (one call of the kernel over all rows).
@@ -406,10 +423,8 @@ class Setup:
         -------
         list of str
         """
-        relevant = {n for s in self.table.series for n in SHAKING_NEEDS.get(s.name, ())}
-        if any(s.name in DRAG_NEEDS for s in self.table.series):
-            relevant.add("drag_prefactor")
-        out = []
+        relevant = self.relevant()
+        out = list(self.filled)
         for name, source in self.sources.items():
             value = self.inputs.get(name)
             if value is None or source not in ("assumed", "default"):
@@ -423,6 +438,18 @@ class Setup:
         if pairs and self.inputs["e"] is not None:
             out.append(" = ".join(pairs) + " = e")
         return out
+
+    def relevant(self) -> set:
+        """The shaking and drag inputs the measured variables depend on.
+
+        Returns
+        -------
+        set of str
+        """
+        relevant = {n for s in self.table.series for n in SHAKING_NEEDS.get(s.name, ())}
+        if any(s.name in DRAG_NEEDS for s in self.table.series):
+            relevant.add("drag_prefactor")
+        return relevant
 
     def along(self, name: str, grid, values=None) -> dict:
         """The model along a grid of one input, every other input at its first row's value.
@@ -442,7 +469,7 @@ class Setup:
             Output name -> array over ``grid``.
         """
         first = {k: (float(v[0]) if isinstance(v, np.ndarray) else v) for k, v in self.inputs.items()}
-        line = Setup(self.table, first, self.options, self.sources, self.ratio)
+        line = Setup(self.table, first, self.options, self.sources, self.ratio, self.filled)
         return line.evaluate({**(values or {}), name: np.asarray(grid, dtype=float)})
 
     def varying(self) -> list[str]:
@@ -485,12 +512,16 @@ def resolve(table: MeasurementTable, assume: dict | None = None, free=()) -> Set
     assume = dict(assume or {})
     free = tuple(free)
     _check_assignments(table, assume, free)
-    inputs, sources, problems = {}, {}, []
+    inputs, sources, problems, notes = {}, {}, [], []
     for name in INPUTS:
         if name in table.inputs:
             col = table.inputs[name].copy()
             if name in table.conditions:
                 col[np.isnan(col)] = table.conditions[name]
+            elif name in assume and np.isnan(col).any():
+                col[np.isnan(col)] = float(assume[name])
+                notes.append(f"{name} = {float(assume[name]):g} assumed in the {int(np.isnan(table.inputs[name]).sum())}"
+                             f" rows whose {name} cell is empty")
             inputs[name] = col
             sources[name] = "table"
         elif name in table.conditions:
@@ -512,7 +543,7 @@ def resolve(table: MeasurementTable, assume: dict | None = None, free=()) -> Set
             rows = [table.lines[i] for i in np.flatnonzero(np.isnan(v))]
             shown = ", ".join(map(str, rows[:5])) + (f" and {len(rows) - 5} more" if len(rows) > 5 else "")
             problems.append(f"{table.path}:row {shown}:{name}: empty, and [conditions] gives no {name}; allowed a "
-                            f"number in every row, or {name} in [conditions]")
+                            f"number in every row, or {name} in [conditions] or assumed (NAME=VALUE)")
     if problems:
         raise TableError(problems)
     for name in ("e", *PAIR_RESTITUTION):
@@ -523,7 +554,7 @@ def resolve(table: MeasurementTable, assume: dict | None = None, free=()) -> Set
             inputs[name] = MODEL_DEFAULTS[name] if name in MODEL_DEFAULTS else SHAKING_DEFAULTS[name]
             sources[name] = "default"
     options = {k: table.conditions.get(k, MODEL_DEFAULTS[k]) for k in ("dimension", "temperature")}
-    return Setup(table, inputs, options, sources, ratios[0])
+    return Setup(table, inputs, options, sources, ratios[0], notes)
 
 
 def _needed(table, ratios) -> list[str]:
@@ -540,7 +571,7 @@ def _check_assignments(table, assume, free):
         for name in names:
             if name not in INPUTS:
                 raise ParameterError(param, name, f"not a model input; allowed {', '.join(INPUTS)}")
-            if table.given(name):
+            if table.complete(name) or (param == "free" and table.given(name)):
                 where = "column" if name in table.inputs and name not in table.conditions else "[conditions]"
                 detail = f"fixed by the table ({where} {name} of {table.path})"
                 raise ParameterError(param, name, f"both free and {detail}" if param == "free" else
@@ -549,8 +580,10 @@ def _check_assignments(table, assume, free):
         raise ParameterError("free", name, "both free and assumed; allowed one of them")
     given_ratio = [r for r in RATIO_AXES if table.given(r) or r in assume or r in free]
     if len(given_ratio) > 1:
-        raise ParameterError("assume", ", ".join(given_ratio), "both ratios given; allowed one of density_ratio "
-                             "and mass_ratio", "is")
+        param = "free" if any(r in free for r in RATIO_AXES) else "assume"
+        raise ParameterError(param, given_ratio[1] if given_ratio[1] in (*free, *assume) else given_ratio[0],
+                             f"{' and '.join(given_ratio)} would both be given; allowed one of density_ratio and "
+                             f"mass_ratio")
     for name, value in assume.items():
         if not is_number(value):
             raise ParameterError("assume", name, f"found {value!r}; a measurement table takes one number per name "
@@ -712,8 +745,9 @@ def _rows(setup, s, pred, norm) -> list[dict]:
             row.update(observed=s.observed[k], uncertainty=s.sigma[k], predicted=float(pred[k]),
                        residual=float(pred[k] - s.observed[k]))
         row["normalised_residual"] = float(norm[k])
+        relevant = setup.relevant()
         for name, v in setup.inputs.items():
-            if v is not None:
+            if v is not None and (setup.sources[name] != "default" or name in relevant):
                 row[name] = float(v[i]) if isinstance(v, np.ndarray) else v
         out.append(row)
     return out
@@ -755,7 +789,7 @@ def cube_predictions(setup: Setup, ds) -> tuple[dict, str]:
     for key in ("dimension", "temperature"):
         if setup.options[key] != opts[key]:
             raise ParameterError("cube", key, f"the cube was computed with {key} = {opts[key]!r}; the table has "
-                                              f"{setup.options[key]!r}", "is")
+                                              f"{setup.options[key]!r}", "about")
     values = _row_values(setup)
     dims = [d for d in ds.dims if d in values or d in RATIO_AXES]
     fixed = {k: v for k, v in opts.items() if k not in ("dimension", "temperature")}
@@ -902,6 +936,7 @@ def write_atomic(path, write) -> Path:
         ``path``.
     """
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.partial")
     try:
         write(tmp)
@@ -979,8 +1014,11 @@ def template(name: str, folder="data") -> tuple[Path, Path]:
     bnp.validation.ParameterError
         For parameter ``name`` if it is not a plain file name or either file exists.
     """
-    if not name or "/" in name or name.startswith(".") or name.endswith((".csv", ".toml")):
-        raise ParameterError("name", name, "allowed a plain name without folder or suffix, e.g. my-rise-times")
+    import re
+
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", name or "") or name.endswith((".csv", ".toml")):
+        raise ParameterError("name", name, "allowed a plain name of letters, digits, - _ . without folder or "
+                                          "suffix, e.g. my-rise-times")
     folder = Path(folder)
     csv_path, toml_path = folder / f"{name}.csv", folder / f"{name}.toml"
     for p in (csv_path, toml_path):

@@ -101,6 +101,8 @@ def load_table(path):
     from .measurements import MEASUREMENT, load_measurements
 
     path, meta_path = table_paths(path)
+    if not path.is_file():
+        raise TableError([f"{path}: no such file (a table is NAME.csv with NAME.toml beside it)"])
     problems: list[str] = []
     meta = read_sidecar(meta_path, (*KINDS, MEASUREMENT))
     kind = meta["kind"]

@@ -78,33 +78,49 @@ def read_sidecar(meta_path, kinds) -> dict:
     return meta
 
 
-def read_rows(path) -> tuple[list[str], list[dict]]:
+def read_rows(path, problems=None) -> tuple[list[str], list[dict]]:
     """The header and the rows of a table's CSV file.
+
+    Lines that are empty or start with ``#`` are skipped; a byte-order mark is dropped.
 
     Parameters
     ----------
     path : path-like
         The CSV file (UTF-8, a header line, comma-separated).
+    problems : list of str, optional
+        If given, a row with another number of cells than the header, and a header that looks separated by
+        semicolons or tabs, are reported here (``FILE:row N: ...``).
 
     Returns
     -------
     header : list of str
         The column names, stripped.
     rows : list of dict
-        Column -> cell text (stripped; ``""`` for an empty or missing cell).
+        Column -> cell text (stripped; ``""`` for an empty or missing cell); key ``None``: the row's line number.
 
     Raises
     ------
     TableError
         If the file cannot be read.
     """
-    reader = csv.reader(read_text(path, TableError).splitlines())
-    lines = [line for line in reader]
+    text = read_text(path, TableError).lstrip("\ufeff")
+    lines = [(n, cells) for n, cells in enumerate(csv.reader(text.splitlines()), start=1)
+             if any(c.strip() for c in cells) and not cells[0].lstrip().startswith("#")]
     if not lines:
         return [], []
-    header = [h.strip() for h in lines[0]]
-    rows = [{name: (cells[i].strip() if i < len(cells) else "") for i, name in enumerate(header)}
-            for cells in lines[1:] if any(c.strip() for c in cells)]
+    header = [h.strip() for h in lines[0][1]]
+    if problems is not None and len(header) == 1 and any(sep in header[0] for sep in ";\t"):
+        problems.append(f"{path}: header {header[0]!r}: one column; allowed comma-separated columns (this file "
+                        f"looks separated by {'semicolons' if ';' in header[0] else 'tabs'})")
+        return header, []
+    rows = []
+    for n, cells in lines[1:]:
+        if problems is not None and len(cells) != len(header):
+            problems.append(f"{path}:row {n}: {len(cells)} cells; the header has {len(header)} (a decimal comma, "
+                            f"or a missing or extra separator?)")
+        row = {name: (cells[i].strip() if i < len(cells) else "") for i, name in enumerate(header)}
+        row[None] = n
+        rows.append(row)
     return header, rows
 
 

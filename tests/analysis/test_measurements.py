@@ -243,3 +243,49 @@ def test_bnp_compare_on_a_measurement_table_prints_writes_and_plots(tmp_path):
 
 def test_regime_words_are_the_two_regimes():
     assert REGIME_WORDS == {"rises": 1.0, "sinks": -1.0}
+
+
+def test_outputs_are_checked_before_anything_is_computed(tmp_path, capsys):
+    path = t_ratio_table(tmp_path)
+    before = path.read_text()
+    assert main(["compare", str(path), "--assume", "e=0.9", "-o", str(path)]) == 2
+    assert "that is the table itself" in capsys.readouterr().err and path.read_text() == before
+    (tmp_path / "folder.csv").mkdir()
+    assert main(["compare", str(path), "--assume", "e=0.9", "-o", str(tmp_path / "folder.csv")]) == 2
+    assert "a folder; allowed a file name" in capsys.readouterr().err
+    assert main(["compare", str(path), "--assume", "e=0.9", "-o", str(tmp_path / "new" / "c.nc")]) == 0
+    assert (tmp_path / "new" / "c.nc").is_file()
+    (tmp_path / "junk.nc").write_text("not netCDF")
+    assert main(["compare", str(path), "--assume", "e=0.9", "--cube", str(tmp_path / "junk.nc")]) == 2
+    assert "--cube" in capsys.readouterr().err and main(["data", "check", str(tmp_path / "none.csv")]) == 2
+    assert "none.csv: no such file" in capsys.readouterr().err
+    assert main(["compare", str(path), "--assume", "e=0.9", "--assume", "e=0.8"]) == 2
+    assert "given twice" in capsys.readouterr().err
+
+
+def test_cells_that_do_not_match_the_header_and_foreign_separators_are_named(tmp_path):
+    path = t_ratio_table(tmp_path)
+    lines = path.read_text().splitlines()
+    path.write_text("\ufeff" + "\n".join([lines[0], "# a comment line", lines[1] + ",99", lines[2]]) + "\n")
+    with pytest.raises(TableError) as info:
+        load_measurements(path)
+    assert [p.split(": ", 1)[1] for p in info.value.problems] == \
+        ["5 cells; the header has 4 (a decimal comma, or a missing or extra separator?)"]
+    path.write_text(lines[0].replace(",", ";") + "\n" + lines[1].replace(",", ";") + "\n")
+    with pytest.raises(TableError, match="looks separated by semicolons"):
+        load_measurements(path)
+
+
+def test_an_assumption_fills_the_empty_cells_of_a_column_and_data_check_says_it_is_needed(tmp_path, capsys):
+    path = write_table(tmp_path, "part", {"mass_ratio": [1.0, 2.0], "e": [0.9, math.nan]},
+                       {"T_ratio": [1.0, 1.1]}, errors={"T_ratio": [0.1, 0.1]},
+                       conditions={**TRACER, "size_ratio": 2.0})
+    assert main(["data", "check", str(path)]) == 0
+    assert "(assume or fit them): e" in capsys.readouterr().out
+    with pytest.raises(TableError, match=r"row 3:e: empty"):
+        compare_measurements(path)
+    cmp = compare_measurements(path, {"e": 0.95})
+    assert [r["e"] for r in cmp.rows] == [0.9, 0.95] and "e = 0.95 assumed in the 1 rows" in cmp.notes[0]
+    with pytest.raises(ParameterError, match="both free and fixed by the table"):
+        bnp.fit(path, {"e": (0.5, 1.0)})
+    assert "Gamma" not in cmp.rows[0] and "drag_prefactor" not in cmp.rows[0]     # not used by T_ratio
