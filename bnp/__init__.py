@@ -3,7 +3,8 @@
 The package is layered by role; each layer imports only the layers listed before it:
 
 - :mod:`bnp.physics`: the paper's equations as pure array functions (no I/O, no metadata);
-- :mod:`bnp.defaults`, :mod:`bnp.variables`, :mod:`bnp.validation`, :mod:`bnp.provenance`, :mod:`bnp.model`:
+- :mod:`bnp.defaults`, :mod:`bnp.variables`, :mod:`bnp.validation`, :mod:`bnp.provenance`, :mod:`bnp.files`,
+  :mod:`bnp.model`:
   shared facts, names and units, input checks, and :func:`bnp.evaluate`;
 - :mod:`bnp.cube`: study specs, grids, the netCDF store, running studies, slicing cubes;
 - :mod:`bnp.analysis`: thresholds, observation and measurement tables, comparisons, fits, the paper's claims;
@@ -22,7 +23,7 @@ from .defaults import MODEL_VERSION, __version__
 __getattr__, __dir__, __all__ = lazy_loader.attach(
     __name__,
     submodules=["physics", "cube", "analysis", "workflow", "plots", "report", "model", "variables", "validation",
-                "defaults", "provenance", "cli", "grid", "compare"],
+                "defaults", "provenance", "files", "cli", "grid", "compare"],
     submod_attrs={
         "model": ["evaluate"],
         "cube.spec": ["load_spec"],

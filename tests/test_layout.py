@@ -14,7 +14,7 @@ PACKAGE = ROOT / "bnp"
 #: module or package -> layer; a module may import its own layer's modules and lower layers only
 LAYERS = {
     "bnp.physics": 1,
-    "bnp.defaults": 2, "bnp.variables": 2, "bnp.validation": 2, "bnp.provenance": 2, "bnp.model": 2,
+    "bnp.defaults": 2, "bnp.variables": 2, "bnp.validation": 2, "bnp.provenance": 2, "bnp.files": 2, "bnp.model": 2,
     "bnp.cube": 3, "bnp.grid": 3,
     "bnp.analysis": 4, "bnp.compare": 4,
     "bnp.plots": 5, "bnp.report": 5,

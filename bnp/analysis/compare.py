@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import write_atomic
 from ..model import evaluate
 from ..validation import ParameterError
 from .observations import OPTIONAL, Table, load_table
@@ -336,10 +337,7 @@ def write(results, path):
     pathlib.Path
         ``path``.
     """
-    path = Path(path)
     df = to_frame(results)
-    if path.suffix == ".nc":
-        df.to_xarray().rename({"index": "row"}).to_netcdf(path)
-    else:
-        df.to_csv(path, index=False)
-    return path
+    if Path(path).suffix == ".nc":
+        return write_atomic(path, lambda tmp: df.to_xarray().rename({"index": "row"}).to_netcdf(tmp))
+    return write_atomic(path, lambda tmp: df.to_csv(tmp, index=False))

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from ..defaults import __version__
+from ..files import write_atomic
 from ..provenance import now_utc
 from ..validation import RANGES, ParameterError
 from ..variables import PARAMETERS
@@ -642,8 +643,6 @@ def write_fit(result: FitResult, path):
         For parameter ``path`` with another suffix.
     """
     from pathlib import Path
-
-    from .measurements import write_atomic
 
     path = Path(path)
     if path.suffix == ".json":

@@ -28,12 +28,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
 from ..defaults import MODEL_DEFAULTS, PAIR_RESTITUTION, RATIO_AXES, SHAKING_DEFAULTS
+from ..files import write_atomic
 from ..physics.forces import density_ratio_from_mass, mass_ratio_from_density
 from ..physics.model import evaluate_arrays, restitution_pairs
 from ..physics.thresholds import mass_ratio_thresholds
@@ -44,7 +44,7 @@ from .tables import TableError, check_source, parse_number, read_rows, read_side
 __all__ = ["MEASUREMENT", "INPUTS", "REQUIRED_INPUTS", "SHAKING_NEEDS", "DRAG_NEEDS", "MEASURABLE", "REGIME_WORDS", "SIDECAR_KEYS",
            "Z_CAP", "MeasurementTable", "Series", "Setup", "load_measurements", "resolve", "regime_scores",
            "Comparison", "compare_measurements", "cube_predictions", "comparison_text", "write_comparison",
-           "write_atomic", "template"]
+           "template"]
 
 MEASUREMENT = "measurement"
 #: the model inputs a row can give (as a column or in [conditions]), in the order of bnp.evaluate
@@ -917,32 +917,6 @@ def write_comparison(cmp: Comparison, path) -> Path:
         write_atomic(path, lambda tmp: ds.to_netcdf(tmp))
     else:
         write_atomic(path, lambda tmp: df.to_csv(tmp, index=False))
-    return path
-
-
-def write_atomic(path, write) -> Path:
-    """Write a file through a temporary one beside it, renamed only when complete.
-
-    Parameters
-    ----------
-    path : path-like
-        The file.
-    write : callable
-        ``write(tmp_path)`` writes the content.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return path
 
 

@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ import xarray as xr
 from scipy.optimize import elementwise
 
 from ..cube.store import open_cube
+from ..files import write_atomic
 from ..defaults import (AXES, MODEL_ATTRS, MODEL_DEFAULTS, RATIO_AXES, THRESHOLD_DEFAULTS, __version__,
                         options_from_attrs)
 from ..physics import thresholds as exact
@@ -377,12 +377,4 @@ def write_thresholds(ds: xr.Dataset, path):
     pathlib.Path
         ``path``.
     """
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"))
