@@ -236,7 +236,7 @@ def _compare_measurements(args, table) -> int:
     if args.plot:
         from .plots import comparison_figure
 
-        print(comparison_figure(ms.resolve(table, {k: v[0] for k, v in assume.items()}), result, args.plot))
+        print(comparison_figure(result, args.plot))
     return 0
 
 
@@ -249,7 +249,7 @@ def _fit(args) -> int:
     _check_suffix("--plot", args.plot, (".png", ".html"), args.table)
     free = ft.parse_free(args.free)
     table = ms.load_measurements(args.table)
-    assume = {k: v[0] if len(v) == 1 else v for k, v in parse_assumptions(args.assume, ms.INPUTS).items()}
+    assume = parse_assumptions(args.assume, ms.INPUTS)
     result = ft.fit(table, free, assume, starts=args.starts, seed=args.seed)
     print(f"{table.title}\n{table.source.get('citation', '')}\n")
     print(ft.fit_text(result))
@@ -258,7 +258,7 @@ def _fit(args) -> int:
     if args.plot:
         from .plots import fit_figure
 
-        print(fit_figure(ms.resolve(table, assume, free), result, args.plot))
+        print(fit_figure(result, args.plot))
     return 0
 
 
@@ -277,20 +277,12 @@ def _data(args) -> int:
     if table.kind == ms.MEASUREMENT:
         measured = ", ".join(f"{s.name} ({len(s.rows)})" for s in table.series)
         print(f"{table.path}: OK, {table.n} rows; measured: {measured}")
-        needed = [n for n in (*ms.REQUIRED_INPUTS, "density_ratio or mass_ratio") if not _given(table, n)]
+        needed = ms.needed_inputs(table)
         if needed:
             print(f"  not given by the table (assume or fit them): {', '.join(needed)}")
     else:
         print(f"{table.path}: OK, {len(table.rows)} rows of kind {table.kind}")
     return 0
-
-
-def _given(table, name) -> bool:
-    if name == "e":
-        return table.complete("e") or all(table.complete(p) for p in ("e_ll", "e_ls", "e_ss"))
-    if " or " in name:
-        return any(table.complete(n) for n in name.split(" or "))
-    return table.complete(name)
 
 
 DESCRIPTION = ("bnp: Brazil-nut segregation from the kinetic theory of Alam, Trujillo & Herrmann (2006). Bad input: "

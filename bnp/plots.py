@@ -23,6 +23,7 @@ from .analysis.thresholds import exact_thresholds
 from .cube.query import select
 from .defaults import TRACER_PHI_RATIO
 from .validation import ParameterError
+from .variables import PARAMETERS, VARIABLES
 
 __all__ = ["OBSERVATION_CURVES", "SIGNED_UNITS", "COLORS", "opts", "label", "is_log", "lines", "phase_diagram",
            "layout", "save", "observations_on_thresholds", "parity_panels", "curve_panels", "regime_panel",
@@ -395,15 +396,20 @@ def observations_on_thresholds(table, assume: dict, path) -> Path:
     return save(layout([obj]), path)
 
 
-_REGIME_NAMES = {1.0: "rises", -1.0: "sinks"}
+def _named_label(name) -> str:
+    """An axis label for a variable or parameter by name: ``long_name [units]``."""
+    units, long_name = (VARIABLES.get(name) or PARAMETERS[name])
+    return f"{long_name} [{units}]" if units and units != "1" else long_name
 
 
-def _measured_dims(hv, name):
-    from .variables import PARAMETERS, VARIABLES
-
-    units, long_name = VARIABLES.get(name) or PARAMETERS[name]
-    suffix = f" [{units}]" if units and units != "1" else ""
-    return long_name + suffix
+def _points(data, xdim, ydim, label=None, color="#1f77b4", marker="o", size=6):
+    """Markers in both backends (matplotlib sizes are areas, bokeh's diameters)."""
+    hv = _hv()
+    bokeh_marker = {"o": "circle", "^": "triangle", "v": "inverted_triangle"}[marker]
+    kw = {"label": label} if label else {}
+    return (hv.Scatter(data, xdim, ydim, **kw)
+            .opts(color=color, marker=marker, s=3 * size, backend="matplotlib")
+            .opts(color=color, marker=bokeh_marker, size=size, backend="bokeh"))
 
 
 def parity_panels(rows, title: str = "") -> list:
@@ -428,7 +434,7 @@ def parity_panels(rows, title: str = "") -> list:
         err = np.array([r["uncertainty"] for r in rows if r["variable"] == name], dtype=float)
         pred = np.array([r["predicted"] for r in rows if r["variable"] == name], dtype=float)
         ok = np.isfinite(pred)
-        text = _measured_dims(hv, name)
+        text = _named_label(name)
         xdim, ydim = hv.Dimension("observed", label=f"observed {text}"), hv.Dimension("predicted",
                                                                                   label=f"predicted {text}")
         span = np.concatenate([obs - err, obs + err, pred[ok]])
@@ -438,8 +444,7 @@ def parity_panels(rows, title: str = "") -> list:
         one = opts(hv.Curve((line, line), xdim, ydim, label="1:1"), color="#7f7f7f", linestyle="dashed")
         bars = opts(hv.ErrorBars((obs[ok], pred[ok], err[ok]), xdim, [ydim, "xerr"], horizontal=True),
                     color="#1f77b4")
-        points = hv.Scatter((obs[ok], pred[ok]), xdim, ydim, label=f"{name} ({ok.sum()} rows)") \
-            .opts(color="#1f77b4", s=18, backend="matplotlib").opts(color="#1f77b4", size=6, backend="bokeh")
+        points = _points((obs[ok], pred[ok]), xdim, ydim, label=f"{name} ({ok.sum()} rows)")
         panels.append(_style(hv.Overlay([one, bars, points]).relabel(f"{title}{name}: predicted vs observed"),
                              logx=log, logy=log))
     return panels
@@ -475,16 +480,15 @@ def curve_panels(setup, rows, values=None, title: str = "", label: str = "model"
     log = bool(is_log(xs) or (xs.min() > 0 and xs.max() / xs.min() > 20))
     grid = np.geomspace(xs.min(), xs.max(), 300) if log else np.linspace(xs.min(), xs.max(), 300)
     model = setup.along(x, grid, values)
-    xdim = hv.Dimension(x, label=_measured_dims(hv, x))
+    xdim = hv.Dimension(x, label=_named_label(x))
     panels = []
     for name in dict.fromkeys(r["variable"] for r in rows if r["variable"] != "regime"):
         series = next(s for s in setup.table.series if s.name == name)
         px = xs[series.rows]
-        ydim = hv.Dimension(name, label=_measured_dims(hv, name))
+        ydim = hv.Dimension(name, label=_named_label(name))
         curve = opts(hv.Curve((grid, model[name]), xdim, ydim, label=label), color="#d62728")
         bars = opts(hv.ErrorBars((px, series.observed, series.sigma), xdim, [ydim, "yerr"]), color="#1f77b4")
-        points = hv.Scatter((px, series.observed), xdim, ydim, label="observed").opts(
-            color="#1f77b4", s=18, backend="matplotlib").opts(color="#1f77b4", size=6, backend="bokeh")
+        points = _points((px, series.observed), xdim, ydim, label="observed")
         finite = np.concatenate([series.observed, model[name][np.isfinite(model[name])]])
         logy = bool(finite.size > 0 and finite.min() > 0 and finite.max() / finite.min() > 20)
         panels.append(_style(hv.Overlay([curve, bars, points]).relabel(f"{title}{name} against {x}"),
@@ -515,8 +519,8 @@ def regime_panel(setup, rows, values=None, title: str = ""):
     series = next((s for s in setup.table.series if s.name == "regime"), None)
     if series is None:
         return None
-    args = {**setup.inputs, **(values or {})}
-    at = lambda name: np.broadcast_to(np.asarray(args[name], dtype=float), (setup.table.n,))[series.rows]
+    args = setup.arguments(values, series.rows)
+    at = lambda name: np.broadcast_to(np.asarray(args[name], dtype=float), series.rows.shape)
     size = at("size_ratio")
     dens = at("density_ratio") if setup.ratio == "density_ratio" else \
         at("mass_ratio") / size ** setup.options["dimension"]
@@ -531,33 +535,26 @@ def regime_panel(setup, rows, values=None, title: str = ""):
                              temperature=setup.options["temperature"])
         for n, c in (("R_rho1", "#1f77b4"), ("R_rho2", "#d62728")):
             elements.append(opts(hv.Curve((sizes, t[n].values), xdim, ydim, label=f"model {n}"), color=c))
-    predicted = {(r["id"]): r["predicted"] for r in rows if r["variable"] == "regime"}
-    for obs, marker, color in ((1.0, "^", "#2ca02c"), (-1.0, "v", "#9467bd")):
-        pick = series.observed == obs
-        ids = [setup.table.ids[i] for i in series.rows[pick]]
-        wrong = np.array([_REGIME_NAMES.get(predicted.get(i), predicted.get(i)) != _REGIME_NAMES[obs]
-                          for i in ids], dtype=bool)
-        for mask, suffix, fill in ((~wrong, "", color), (wrong, ", model disagrees", "#000000")):
+    rows = [r for r in rows if r["variable"] == "regime"]
+    wrong = np.array([r["predicted"] != r["observed"] for r in rows], dtype=bool)
+    for word, marker, color in (("rises", "^", "#2ca02c"), ("sinks", "v", "#9467bd")):
+        pick = np.array([r["observed"] == word for r in rows], dtype=bool)
+        for mask, suffix, fill in ((pick & ~wrong, "", color), (pick & wrong, ", model disagrees", "#000000")):
             if mask.any():
-                elements.append(hv.Scatter((size[pick][mask], dens[pick][mask]), xdim, ydim,
-                                           label=f"observed {_REGIME_NAMES[obs]}{suffix}")
-                                .opts(marker=marker, color=fill, s=30, backend="matplotlib")
-                                .opts(marker="triangle" if obs > 0 else "inverted_triangle", color=fill, size=9,
-                                      backend="bokeh"))
+                elements.append(_points((size[mask], dens[mask]), xdim, ydim, f"observed {word}{suffix}", fill,
+                                        marker, size=9))
     return _style(hv.Overlay(elements).relabel(f"{title}regime observations"), logx=True, logy=True,
                   legend="right")
 
 
-def comparison_figure(setup, comparison, path) -> Path:
+def comparison_figure(comparison, path) -> Path:
     """The figure of ``bnp compare`` on a measurement table: parity plots, curves where one input varies, the
     regime plane.
 
     Parameters
     ----------
-    setup : bnp.analysis.measurements.Setup
-        The table with its conditions resolved.
     comparison : bnp.analysis.measurements.Comparison
-        Its comparison with the model.
+        A comparison with the model (its ``setup``: the table with its conditions).
     path : str or path-like
         ``.png`` or ``.html``.
 
@@ -566,6 +563,7 @@ def comparison_figure(setup, comparison, path) -> Path:
     pathlib.Path
         ``path``.
     """
+    setup = comparison.setup
     panels = parity_panels(comparison.rows) + curve_panels(setup, comparison.rows)
     regime = regime_panel(setup, comparison.rows)
     panels += [regime] if regime is not None else []
@@ -591,11 +589,10 @@ def profile_panels(result) -> list:
         prof = result.profiles.get(name)
         if not prof:
             continue
-        xdim = hv.Dimension(name, label=_measured_dims(hv, name))
+        xdim = hv.Dimension(name, label=_named_label(name))
         ydim = hv.Dimension("delta_chi2", label="profile chi2 - minimum")
         curve = opts(hv.Curve((prof["value"], prof["delta_chi2"]), xdim, ydim, label="profile"), color="#1f77b4")
-        points = hv.Scatter((prof["value"], prof["delta_chi2"]), xdim, ydim).opts(
-            color="#1f77b4", s=10, backend="matplotlib").opts(color="#1f77b4", size=4, backend="bokeh")
+        points = _points((prof["value"], prof["delta_chi2"]), xdim, ydim, size=4)
         levels = [opts(hv.HLine(t), color="#7f7f7f", linestyle="dashed") for t in (1.0, 3.841458820694124)]
         best = opts(hv.VLine(p["value"]), color="#d62728")
         se = f"{p['stderr']:.3g}" if np.isfinite(p["stderr"]) else "inf"
@@ -604,15 +601,13 @@ def profile_panels(result) -> list:
     return panels
 
 
-def fit_figure(setup, result, path) -> Path:
+def fit_figure(result, path) -> Path:
     """The figure of ``bnp fit``: the profiles, and the data over the best-fit model.
 
     Parameters
     ----------
-    setup : bnp.analysis.measurements.Setup
-        The table with its conditions resolved (free parameters as placeholders).
     result : bnp.analysis.fit.FitResult
-        From :func:`bnp.analysis.fit.fit`.
+        From :func:`bnp.analysis.fit.fit` (its ``setup``: the table with its conditions).
     path : str or path-like
         ``.png`` or ``.html``.
 
@@ -621,6 +616,7 @@ def fit_figure(setup, result, path) -> Path:
     pathlib.Path
         ``path``.
     """
+    setup = result.setup
     values = {n: p["value"] for n, p in result.parameters.items()}
     best = ", ".join(f"{n}={v:.4g}" for n, v in values.items())
     panels = profile_panels(result)

@@ -74,6 +74,8 @@ def fits_markdown(fits, rel=str) -> list[str]:
     list of str
         Markdown lines.
     """
+    from .analysis.fit import interval_text
+
     if not fits:
         return []
     parts = ["## Fits", "",
@@ -85,15 +87,12 @@ def fits_markdown(fits, rel=str) -> list[str]:
                   "| parameter | best | stderr | 68 % interval | 95 % interval | constrained |", "|---|---|---|---|---|---|"]
         for name, p in f["parameters"].items():
             se = "inf" if p["stderr"] is None else f"{p['stderr']:.3g}"
-            ci = lambda c, ok_lo, ok_hi: (f"[{c[0]:.5g}" if ok_lo else f"[bound {c[0]:g}") + ", " + \
-                (f"{c[1]:.5g}]" if ok_hi else f"bound {c[1]:g}]")
             constrained = "yes" if p["constrained"] else ", ".join(
                 w for w, ok in (("not below", p["constrained_below"]), ("not above", p["constrained_above"]))
                 if not ok)
             best = f"{p['value']:.6g}" if p["constrained_below"] or p["constrained_above"] else "not constrained"
             parts.append(f"| {name} | {best} | {se} | "
-                         f"{ci(p['ci68'], p['constrained_below'], p['constrained_above'])} | "
-                         f"{ci(p['ci95'], p['constrained_below'], p['constrained_above'])} | {constrained} |")
+                         f"{interval_text(p, 'ci68')} | {interval_text(p, 'ci95')} | {constrained} |")
         per = f"{f['chi2'] / f['dof']:.4g}" if f["dof"] > 0 else "undefined"
         parts += ["", f"chi2 = {f['chi2']:.6g}, dof = {f['dof']}, chi2/dof = {per}.", ""]
         if f.get("figure"):

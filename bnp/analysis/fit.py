@@ -32,10 +32,13 @@ from ..files import write_atomic
 from ..provenance import now_utc
 from ..validation import RANGES, ParameterError
 from ..variables import PARAMETERS
-from .measurements import INPUTS, MeasurementTable, Setup, load_measurements, regime_scores, resolve
+from scipy.special import log_ndtr
 
-__all__ = ["LEVELS", "NONFINITE_RESIDUAL", "parse_free", "check_free", "Objective", "FitResult", "fit",
-           "fit_text", "write_fit"]
+from .measurements import INPUTS, REGIME_WORDS, MeasurementTable, Setup, load_measurements, regime_scores, \
+    resolve, score
+
+__all__ = ["LEVELS", "NONFINITE_RESIDUAL", "REGIME_VALUES", "parse_free", "check_free", "Objective", "FitResult", "fit",
+           "interval_text", "fit_text", "write_fit"]
 
 #: Delta chi2 of the profile-likelihood intervals (chi2 quantiles with one degree of freedom)
 LEVELS = {"ci68": 1.0, "ci95": 3.841458820694124}
@@ -180,8 +183,6 @@ class Objective:
         tuple
             ``(numeric, regime, outputs)``; the regime residuals are sqrt(-2 ln Phi(z)).
         """
-        from scipy.special import log_ndtr
-
         self.evaluations += 1
         out = self.setup.evaluate(values)
         numeric = [(out[s.name][s.rows] - s.observed) / s.sigma for s in self.numeric]
@@ -279,8 +280,9 @@ class FitResult:
         The correlation matrix of the free parameters (from the Jacobian; NaN where a standard error is
         infinite).
     residuals : list of dict
-        Per measurement at the best fit: ``id``, ``line``, ``variable``, ``observed``, ``uncertainty``,
-        ``predicted``, ``normalised_residual`` (regime: z).
+        Per measurement at the best fit, as the rows of a comparison
+        (:func:`bnp.analysis.measurements.score`): ``id``, ``line``, ``variable``, ``units``, ``observed``,
+        ``uncertainty``, ``predicted``, ``residual``, ``normalised_residual`` (regime: z).
     profiles : dict
         Name -> ``{"value": [...], "delta_chi2": [...]}``, every profile point computed, sorted.
     starts : list of dict
@@ -293,6 +295,8 @@ class FitResult:
         Inputs not given by the table and what they were taken as; anything the fit noticed.
     evaluations : int
         Model evaluations (each over all rows).
+    setup : bnp.analysis.measurements.Setup, optional
+        The table with its conditions, for figures (not written to FIT.json or FIT.nc).
     """
 
     parameters: dict
@@ -310,6 +314,7 @@ class FitResult:
     fixed: dict
     notes: list
     evaluations: int
+    setup: Setup | None = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
     def names(self) -> list[str]:
@@ -323,8 +328,7 @@ class FitResult:
         -------
         dict
         """
-        clean = lambda x: _clean(x)
-        return clean({
+        return _clean({
             "parameters": self.parameters, "chi2": self.chi2, "dof": self.dof,
             "chi2_per_dof": self.chi2 / self.dof if self.dof > 0 else None,
             "chi2_numeric": self.chi2_numeric, "regime_m2lnL": self.regime_m2lnL, "n_numeric": self.n_numeric,
@@ -366,8 +370,9 @@ class FitResult:
                                                                         "long_name": f"{n} along its profile"})
             ds[f"profile_{n}_delta_chi2"] = (f"profile_point_{n}", prof["delta_chi2"],
                                              {"units": "1", "long_name": f"profile chi2 minus the minimum, {n}"})
-        for key in ("observed", "uncertainty", "predicted", "normalised_residual"):
-            ds[f"residual_{key}"] = ("measurement", [_num(r[key]) for r in self.residuals])
+        for key in ("observed", "uncertainty", "predicted", "normalised_residual"):    # regime words as +-1, 0
+            ds[f"residual_{key}"] = ("measurement",
+                                     [_num(REGIME_VALUES.get(r[key], r[key])) for r in self.residuals])
         ds["residual_id"] = ("measurement", [str(r["id"]) for r in self.residuals])
         ds["residual_variable"] = ("measurement", [r["variable"] for r in self.residuals])
         ds.attrs.update(chi2=self.chi2, dof=self.dof, chi2_numeric=self.chi2_numeric,
@@ -375,6 +380,10 @@ class FitResult:
                         fixed=json.dumps(self.fixed), bnp_version=__version__, created=now_utc(),
                         method="scipy.optimize.least_squares (trf), multistart; profile likelihood")
         return ds
+
+
+#: regime words of residual rows -> numbers, for FIT.nc
+REGIME_VALUES = {**REGIME_WORDS, "threshold": 0.0}
 
 
 def _num(x):
@@ -528,8 +537,6 @@ def _stderr(objective, res):
 
 def _result(objective, setup, best_u, best_chi2, best_res, ends, intervals, profile_data, notes) -> FitResult:
     values = objective.values(best_u)
-    if best_res is None or len(best_res.x) != len(objective.names):
-        best_res = _minimise(objective, best_u)[2]
     se, corr = _stderr(objective, best_res)
     numeric, regime, out = objective.parts(values)
     params = {}
@@ -545,7 +552,7 @@ def _result(objective, setup, best_u, best_chi2, best_res, ends, intervals, prof
                         "ci95": [float(x) for x in ci["ci95"]], "constrained": bool(below and above),
                         "constrained_below": bool(below), "constrained_above": bool(above), "bounds": bounds,
                         "units": PARAMETERS[name][0]}
-    residuals = _residual_rows(objective, setup, out, values)
+    residuals, _ = score(setup, out, values, inputs=False)
     chi2_numeric, regime_term = float(numeric @ numeric), float(regime @ regime)
     n = objective.n_numeric + objective.n_regime
     starts = [{"values": objective.values(u), "chi2": c} for u, c, _ in ends]
@@ -556,27 +563,28 @@ def _result(objective, setup, best_u, best_chi2, best_res, ends, intervals, prof
                      "the numeric part only")
     return FitResult(params, chi2_numeric + regime_term, n - len(objective.names), chi2_numeric, regime_term,
                      objective.n_numeric, objective.n_regime, corr, residuals, profile_data, starts,
-                     str(setup.table.path), dict(setup.sources), notes, objective.evaluations)
+                     str(setup.table.path), dict(setup.sources), notes, objective.evaluations, setup)
 
 
-def _residual_rows(objective, setup, out, values) -> list[dict]:
-    rows = []
-    table = setup.table
-    for s in objective.numeric:
-        pred = out[s.name][s.rows]
-        for k, i in enumerate(s.rows):
-            rows.append({"id": table.ids[i], "line": table.lines[i], "variable": s.name,
-                         "observed": float(s.observed[k]), "uncertainty": float(s.sigma[k]),
-                         "predicted": float(pred[k]), "normalised_residual": float((pred[k] - s.observed[k])
-                                                                                   / s.sigma[k])})
-    if objective.regime is not None:
-        s = objective.regime
-        z = regime_scores(setup, out, s, values)
-        for k, i in enumerate(s.rows):
-            rows.append({"id": table.ids[i], "line": table.lines[i], "variable": "regime",
-                         "observed": float(s.observed[k]), "uncertainty": float(s.sigma[k]),
-                         "predicted": float(out["regime"][i]), "normalised_residual": float(z[k])})
-    return rows
+def interval_text(parameter: dict, level: str) -> str:
+    """A confidence interval as text; an end that is its bound reads "not constrained below/above".
+
+    Parameters
+    ----------
+    parameter : dict
+        One entry of :attr:`FitResult.parameters` (or of FIT.json's ``parameters``).
+    level : {"ci68", "ci95"}
+        The interval.
+
+    Returns
+    -------
+    str
+        E.g. ``[0.9288, 0.9306]`` or ``[not constrained below (reaches 0.5), 0.9306]``.
+    """
+    (lo, hi), (a, b) = parameter["bounds"], parameter[level]
+    left = f"not constrained below (reaches {lo:g})" if a <= lo else f"{a:.6g}"
+    right = f"not constrained above (reaches {hi:g})" if b >= hi else f"{b:.6g}"
+    return f"[{left}, {right}]"
 
 
 def fit_text(result: FitResult) -> str:
@@ -603,12 +611,7 @@ def fit_text(result: FitResult) -> str:
         lines.append(f"  {name} = {p['value']:.6g} {p['units'] if p['units'] != '1' else ''}".rstrip()
                      + f"   stderr {se}   bounds [{lo:g}, {hi:g}]")
         for level in LEVELS:
-            ci = p[level]
-            ends = [f"{ci[0]:.6g}" if (p["constrained_below"] or level == "ci68" and ci[0] > lo) else
-                    f"not constrained below (reaches {lo:g})",
-                    f"{ci[1]:.6g}" if (p["constrained_above"] or level == "ci68" and ci[1] < hi) else
-                    f"not constrained above (reaches {hi:g})"]
-            lines.append(f"      {level[2:]} %: [{ends[0]}, {ends[1]}]")
+            lines.append(f"      {level[2:]} %: {interval_text(p, level)}")
     dof = result.dof
     per = f"{result.chi2 / dof:.4g}" if dof > 0 else "undefined (no degree of freedom)"
     lines.append(f"  chi2 = {result.chi2:.6g}, dof = {dof}, chi2/dof = {per}"

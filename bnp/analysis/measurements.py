@@ -41,8 +41,9 @@ from ..validation import OPTIONS, RANGES, SAME_VALUE_RTOL, ParameterError, is_nu
 from ..variables import PARAMETERS, VARIABLES
 from .tables import TableError, check_source, parse_number, read_rows, read_sidecar, table_paths
 
-__all__ = ["MEASUREMENT", "INPUTS", "REQUIRED_INPUTS", "SHAKING_NEEDS", "DRAG_NEEDS", "MEASURABLE", "REGIME_WORDS", "SIDECAR_KEYS",
-           "Z_CAP", "MeasurementTable", "Series", "Setup", "load_measurements", "resolve", "regime_scores",
+__all__ = ["MEASUREMENT", "INPUTS", "REQUIRED_INPUTS", "SHAKING_NEEDS", "DRAG_NEEDS", "MEASURABLE", "REGIME_WORDS", "REGIME_NAMES",
+           "SIDECAR_KEYS",
+           "Z_CAP", "MeasurementTable", "Series", "Setup", "load_measurements", "resolve", "needed_inputs", "regime_scores", "score",
            "Comparison", "compare_measurements", "cube_predictions", "comparison_text", "write_comparison",
            "template"]
 
@@ -61,6 +62,8 @@ DRAG_NEEDS = ("beta", "u_rel", "rise_time")
 #: the model variables a column can measure (the ratios are inputs)
 MEASURABLE = tuple(v for v in VARIABLES if v not in RATIO_AXES)
 REGIME_WORDS = {"rises": 1.0, "sinks": -1.0}
+#: a regime value (the sign of F_net) -> its word
+REGIME_NAMES = {1.0: "rises", -1.0: "sinks", 0.0: "threshold"}
 SIDECAR_KEYS = ("kind", "title", "source", "columns", "conditions", "uncertainty")
 #: the normalised distance given to a misclassified regime row whose conditions have no threshold at all
 Z_CAP = 10.0
@@ -275,7 +278,7 @@ def _conditions(table, meta_path, problems) -> tuple[dict, dict]:
 def _cells(raw, header, measured, path, problems):
     ids, lines, seen = [], [], set()
     inputs = {name: np.full(len(raw), np.nan) for name in header if name in INPUTS}
-    values = {name: [None] * len(raw) for name in header if name.removesuffix("_err") in MEASURABLE}
+    values = {name: [None] * len(raw) for name in header if name.removesuffix("_err") in MEASURABLE and name != "regime_err"}
     for i, cells in enumerate(raw):
         line = cells[None]
         where = f"{path}:row {line}"
@@ -388,6 +391,28 @@ class Setup:
     ratio: str
     filled: list = dataclasses.field(default_factory=list)
 
+    def arguments(self, values=None, rows=None) -> dict:
+        """Every input at every row, with the free parameters set and the pair coefficients resolved.
+
+        Parameters
+        ----------
+        values : dict, optional
+            Inputs to set (the free parameters): name -> float.
+        rows : array_like of int, optional
+            Only these rows.
+
+        Returns
+        -------
+        dict
+            Input -> float or array over the rows; ``e_ll``, ``e_ls``, ``e_ss`` are never None.
+        """
+        args = {**self.inputs, **(values or {})}
+        if rows is not None:
+            args = {k: (v[rows] if isinstance(v, np.ndarray) else v) for k, v in args.items()}
+        args["e_ll"], args["e_ls"], args["e_ss"] = restitution_pairs(args["e"], args["e_ll"], args["e_ls"],
+                                                                     args["e_ss"])
+        return args
+
     def evaluate(self, values=None, rows=None) -> dict:
         """Every model output at every row (one call of the kernel over all rows).
 
@@ -403,14 +428,10 @@ class Setup:
         dict
             Output name -> array over the rows (:func:`bnp.physics.model.evaluate_arrays`).
         """
-        args = dict(self.inputs)
-        args.update(values or {})
-        if rows is not None:
-            args = {k: (v[rows] if isinstance(v, np.ndarray) else v) for k, v in args.items()}
-        e_ll, e_ls, e_ss = restitution_pairs(args["e"], args["e_ll"], args["e_ls"], args["e_ss"])
+        args = self.arguments(values, rows)
         with np.errstate(all="ignore"):
             return evaluate_arrays(
-                e_ll=e_ll, e_ls=e_ls, e_ss=e_ss, phi=args["phi"], phi_ratio=args["phi_ratio"],
+                e_ll=args["e_ll"], e_ls=args["e_ls"], e_ss=args["e_ss"], phi=args["phi"], phi_ratio=args["phi_ratio"],
                 size_ratio=args["size_ratio"], **{self.ratio: args[self.ratio]},
                 dimension=self.options["dimension"], equipartition=self.options["temperature"] == "equipartition",
                 drag_prefactor=args["drag_prefactor"], Gamma=args["Gamma"],
@@ -491,7 +512,8 @@ def resolve(table: MeasurementTable, assume: dict | None = None, free=()) -> Set
     table : MeasurementTable
         The table.
     assume : dict, optional
-        Input -> one number, for inputs the table does not give.
+        Input -> one number (or a list of one, as :func:`bnp.analysis.compare.parse_assumptions` gives), for
+        inputs the table does not give.
     free : iterable of str, optional
         Inputs a fit will set (their values are filled in per evaluation).
 
@@ -509,7 +531,7 @@ def resolve(table: MeasurementTable, assume: dict | None = None, free=()) -> Set
     TableError
         For rows whose cells leave an input empty that neither [conditions] nor an assumption fills.
     """
-    assume = dict(assume or {})
+    assume = {k: _one_value(k, v) for k, v in (assume or {}).items()}
     free = tuple(free)
     _check_assignments(table, assume, free)
     inputs, sources, problems, notes = {}, {}, [], []
@@ -557,6 +579,15 @@ def resolve(table: MeasurementTable, assume: dict | None = None, free=()) -> Set
     return Setup(table, inputs, options, sources, ratios[0], notes)
 
 
+def _one_value(name, value):
+    if isinstance(value, (list, tuple, np.ndarray)) and len(value) == 1:
+        return value[0]
+    if isinstance(value, (list, tuple, np.ndarray)):
+        raise ParameterError("assume", name, f"found {len(value)} values; a measurement table takes one number per "
+                                             f"name (fit it with free to search a range)")
+    return value
+
+
 def _needed(table, ratios) -> list[str]:
     needed = [n for n in REQUIRED_INPUTS if n != "e" or not all(table.given(p) for p in PAIR_RESTITUTION)]
     if not ratios:
@@ -564,6 +595,24 @@ def _needed(table, ratios) -> list[str]:
     for s in table.series:
         needed += [n for n in SHAKING_NEEDS.get(s.name, ()) if n not in needed]
     return needed
+
+
+def needed_inputs(table: MeasurementTable) -> list[str]:
+    """The inputs the rows need that the table does not give in every row: to be assumed or fitted.
+
+    Parameters
+    ----------
+    table : MeasurementTable
+        The table.
+
+    Returns
+    -------
+    list of str
+        In the order of :data:`REQUIRED_INPUTS`, then the shaking inputs; ``density_ratio`` stands for either
+        ratio when the table gives neither.
+    """
+    ratios = [r for r in RATIO_AXES if table.given(r)]
+    return [n for n in _needed(table, ratios) if not table.complete(n)]
 
 
 def _check_assignments(table, assume, free):
@@ -622,14 +671,10 @@ def regime_scores(setup: Setup, outputs: dict, series: Series, values=None) -> n
         z for each observation of ``series``.
     """
     idx = series.rows
-    args = dict(setup.inputs)
-    args.update(values or {})
-    take = lambda v: v[idx] if isinstance(v, np.ndarray) else v
-    e_ll, e_ls, e_ss = (take(v) for v in restitution_pairs(args["e"], args["e_ll"], args["e_ls"], args["e_ss"]))
+    a = setup.arguments(values, idx)
     with np.errstate(all="ignore"):
-        m1, m2 = mass_ratio_thresholds(e_ll, e_ls, e_ss, take(args["phi"]), take(args["phi_ratio"]),
-                                       take(args["size_ratio"]), setup.options["dimension"],
-                                       setup.options["temperature"] == "equipartition")
+        m1, m2 = mass_ratio_thresholds(a["e_ll"], a["e_ls"], a["e_ss"], a["phi"], a["phi_ratio"], a["size_ratio"],
+                                       setup.options["dimension"], setup.options["temperature"] == "equipartition")
         lnm = np.log(outputs["mass_ratio"][idx])
         d = np.fmin(np.abs(lnm - np.log(m1)), np.abs(lnm - np.log(m2)))
     predicted = outputs["regime"][idx]
@@ -645,8 +690,8 @@ class Comparison:
 
     Parameters
     ----------
-    table : MeasurementTable
-        The table.
+    setup : Setup
+        The table with its conditions resolved (``setup.table``: the table).
     rows : list of dict
         One per row and measured variable: ``id``, ``line``, ``variable``, ``units``, ``observed``,
         ``uncertainty``, ``predicted``, ``residual``, ``normalised_residual`` (for regime rows the signed
@@ -656,15 +701,22 @@ class Comparison:
         ``N``, ``accuracy``, ``confusion`` (observed -> predicted -> count).
     predictions : str
         Where the predictions come from (the model at each row, or a cube).
-    notes : list of str
-        The inputs the table does not give and what they were taken as.
     """
 
-    table: MeasurementTable
+    setup: Setup
     rows: list
     summary: dict
     predictions: str
-    notes: list
+
+    @property
+    def table(self) -> MeasurementTable:
+        """The table compared."""
+        return self.setup.table
+
+    @property
+    def notes(self) -> list[str]:
+        """The inputs the table does not give and what they were taken as (:meth:`Setup.notes`)."""
+        return self.setup.notes()
 
 
 def compare_measurements(table, assume=None, cube=None) -> Comparison:
@@ -691,25 +743,53 @@ def compare_measurements(table, assume=None, cube=None) -> Comparison:
     """
     if not isinstance(table, MeasurementTable):
         table = load_measurements(table)
-    setup = resolve(table, {k: (v[0] if isinstance(v, list) and len(v) == 1 else v)
-                            for k, v in (assume or {}).items()})
+    setup = resolve(table, assume)
     if cube is None:
         outputs = setup.evaluate()
         where = "the model at each row's conditions (bnp.evaluate, all rows at once)"
     else:
         outputs, where = cube_predictions(setup, cube)
+    rows, summary = score(setup, outputs, distances=cube is None)
+    return Comparison(setup, rows, summary, where)
+
+
+def score(setup: Setup, outputs: dict, values=None, distances: bool = True, inputs: bool = True):
+    """Each measurement against the model's outputs: the rows and the summary of a comparison (and of a fit).
+
+    Parameters
+    ----------
+    setup : Setup
+        The table with its conditions resolved.
+    outputs : dict
+        The predictions at every row (:meth:`Setup.evaluate` at ``values``, or :func:`cube_predictions`).
+    values : dict, optional
+        The free parameters' values.
+    distances : bool, optional
+        Give regime rows their normalised distance to the threshold (:func:`regime_scores`; needs the model,
+        not a cube: else NaN).
+    inputs : bool, optional
+        Add the row's inputs to each row (those the measured variables use).
+
+    Returns
+    -------
+    rows : list of dict
+        As :attr:`Comparison.rows`.
+    summary : dict
+        As :attr:`Comparison.summary`.
+    """
     rows, summary = [], {}
-    for s in table.series:
-        if s.name == "regime":
-            z = regime_scores(setup, outputs, s) if cube is None else np.full(len(s.rows), np.nan)
-            summary["regime"] = _regime_summary(s, outputs["regime"][s.rows])
-            rows += _rows(setup, s, outputs["regime"][s.rows], z)
-            continue
+    shown = [name for name, v in setup.inputs.items()
+             if inputs and v is not None and (setup.sources[name] != "default" or name in setup.relevant())]
+    for s in setup.table.series:
         pred = outputs[s.name][s.rows]
-        res = pred - s.observed
-        rows += _rows(setup, s, pred, res / s.sigma)
-        summary[s.name] = _numeric_summary(s, pred)
-    return Comparison(table, rows, summary, where, setup.notes())
+        if s.name == "regime":
+            norm = regime_scores(setup, outputs, s, values) if distances else np.full(len(s.rows), np.nan)
+            summary["regime"] = _regime_summary(s, pred)
+        else:
+            norm = (pred - s.observed) / s.sigma
+            summary[s.name] = _numeric_summary(s, pred)
+        rows += _rows(setup, s, pred, norm, shown)
+    return rows, summary
 
 
 def _numeric_summary(s, pred) -> dict:
@@ -724,31 +804,28 @@ def _numeric_summary(s, pred) -> dict:
 
 
 def _regime_summary(s, pred) -> dict:
-    words = {1.0: "rises", -1.0: "sinks", 0.0: "threshold"}
-    confusion = {obs: {p: 0 for p in ("rises", "sinks", "threshold")} for obs in ("rises", "sinks")}
+    confusion = {obs: dict.fromkeys(REGIME_NAMES.values(), 0) for obs in REGIME_WORDS}
     for o, p in zip(s.observed, pred):
-        confusion[words[o]][words.get(float(p), "threshold")] += 1
+        confusion[REGIME_NAMES[o]][REGIME_NAMES.get(float(p), "threshold")] += 1
     right = int(np.sum(pred == s.observed))
     return {"N": len(s.rows), "accuracy": right / max(len(s.rows), 1), "correct": right, "confusion": confusion}
 
 
-def _rows(setup, s, pred, norm) -> list[dict]:
+def _rows(setup, s, pred, norm, shown) -> list[dict]:
     units = "" if s.name == "regime" else VARIABLES[s.name][0]
-    words = {1.0: "rises", -1.0: "sinks", 0.0: "threshold"}
     out = []
     for k, i in enumerate(s.rows):
         row = {"id": setup.table.ids[i], "line": setup.table.lines[i], "variable": s.name, "units": units}
         if s.name == "regime":
-            row.update(observed=words[s.observed[k]], uncertainty=s.sigma[k],
-                       predicted=words.get(float(pred[k]), "threshold"), residual=math.nan)
+            row.update(observed=REGIME_NAMES[s.observed[k]], uncertainty=float(s.sigma[k]),
+                       predicted=REGIME_NAMES.get(float(pred[k]), "threshold"), residual=math.nan)
         else:
-            row.update(observed=s.observed[k], uncertainty=s.sigma[k], predicted=float(pred[k]),
+            row.update(observed=float(s.observed[k]), uncertainty=float(s.sigma[k]), predicted=float(pred[k]),
                        residual=float(pred[k] - s.observed[k]))
         row["normalised_residual"] = float(norm[k])
-        relevant = setup.relevant()
-        for name, v in setup.inputs.items():
-            if v is not None and (setup.sources[name] != "default" or name in relevant):
-                row[name] = float(v[i]) if isinstance(v, np.ndarray) else v
+        for name in shown:
+            v = setup.inputs[name]
+            row[name] = float(v[i]) if isinstance(v, np.ndarray) else v
         out.append(row)
     return out
 
@@ -790,7 +867,7 @@ def cube_predictions(setup: Setup, ds) -> tuple[dict, str]:
         if setup.options[key] != opts[key]:
             raise ParameterError("cube", key, f"the cube was computed with {key} = {opts[key]!r}; the table has "
                                               f"{setup.options[key]!r}", "about")
-    values = _row_values(setup)
+    values = setup.arguments()
     dims = [d for d in ds.dims if d in values or d in RATIO_AXES]
     fixed = {k: v for k, v in opts.items() if k not in ("dimension", "temperature")}
     fixed.update({str(c): float(ds[c]) for c in ds.coords if c in INPUTS and ds[c].ndim == 0})
@@ -823,25 +900,14 @@ def cube_predictions(setup: Setup, ds) -> tuple[dict, str]:
         problems.append(f"the cube has no {', '.join(lacking)}; it has {', '.join(map(str, ds.data_vars))}")
     if problems:
         raise ParameterError("cube", "", "; ".join(problems), "about")
-    picked = ds[list(dict.fromkeys(names))].interp(targets, method="linear") if targets else ds[names]
+    names = list(dict.fromkeys(names))
+    picked = ds[names].interp(targets, method="linear") if targets else ds[names]
     outputs = {n: np.broadcast_to(picked[n].values, (setup.table.n,)) for n in picked.data_vars}
     if "F_net" in outputs:
         outputs["regime"] = np.sign(outputs["F_net"])
     where = f"the cube {ds.attrs.get('study', '?')} ({ds.attrs.get('spec_hash', '?')}), interpolated linearly " \
             f"along {', '.join(dims) or 'no axis'}"
     return outputs, where
-
-
-def _row_values(setup) -> dict:
-    out = {}
-    for name, v in setup.inputs.items():
-        if v is None:
-            continue
-        out[name] = v
-    e = setup.inputs["e"]
-    for name in PAIR_RESTITUTION:
-        out.setdefault(name, e)
-    return out
 
 
 def comparison_text(cmp: Comparison, max_rows: int = 40) -> str:

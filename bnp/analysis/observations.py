@@ -18,13 +18,11 @@ Validation reports every problem at once, one line each: ``FILE:row N:column: fo
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 from pathlib import Path
 
-from ..cube.spec import read_text
 from ..validation import check_keys
-from .tables import TableError, check_source, parse_number, read_sidecar, table_paths
+from .tables import TableError, check_source, parse_number, read_rows, read_sidecar, table_paths
 
 __all__ = ["RANGES", "COMMON", "OPTIONAL", "KINDS", "PRECISIONS", "REQUIRED_NUMBERS", "SIDECAR_KEYS",
            "TableError", "Table", "load_table"]
@@ -109,12 +107,12 @@ def load_table(path):
     if kind == MEASUREMENT:
         return load_measurements(path, meta)
     columns = meta.get("columns", {})
-    reader = csv.DictReader(read_text(path, TableError).splitlines())
     check_source(meta, meta_path, SIDECAR_KEYS, problems)
-    _check_header(reader.fieldnames or [], kind, columns, path, meta_path, problems)
+    header, raw_rows = read_rows(path, problems)
+    _check_header(header, kind, columns, path, meta_path, problems)
     rows, ids = [], set()
-    for n, raw in enumerate(reader, start=2):
-        rows.append(_row(raw, f"{path}:row {n}", kind, ids, problems))
+    for raw in raw_rows:
+        rows.append(_row(raw, f"{path}:row {raw[None]}", kind, ids, problems))
     if not rows and not problems:
         problems.append(f"{path}: no rows")
     if problems:

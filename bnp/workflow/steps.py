@@ -392,7 +392,7 @@ def fit_step(ctx, step) -> Outcome:
     import json
 
     from ..analysis.fit import fit, fit_text, write_fit
-    from ..analysis.measurements import load_measurements, resolve
+    from ..analysis.measurements import load_measurements
     from ..plots import fit_figure
 
     o = step.options
@@ -410,7 +410,7 @@ def fit_step(ctx, step) -> Outcome:
         write_fit(result, paths["json"])
         write_fit(result, paths["nc"])
         paths["txt"].write_text(f"{table.title}\n{table.source.get('citation', '')}\n\n{fit_text(result)}\n")
-        fit_figure(resolve(table, o.get("assume", {}), free), result, paths["png"])
+        fit_figure(result, paths["png"])
     record = json.loads(paths["json"].read_text())
     product = {"text": paths["txt"].read_text(), "parameters": record["parameters"], "chi2": record["chi2"],
                "dof": record["dof"], "figure": paths["png"], "data": o["data"]}
