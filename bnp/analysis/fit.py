@@ -447,10 +447,11 @@ def fit(table, free, assume=None, *, starts: int = 4, seed: int = 0, profiles: b
     notes = setup.notes()
     profile_data = {}
     intervals = {}
+    errors = _stderr(objective, best_res)
     if profiles:
-        for attempt in range(2):
+        for _ in range(2):                            # the fit, and at most one refit from a profile's minimum
             better = None
-            se_u = _stderr(objective, best_res)[0] / (objective.hi - objective.lo)
+            se_u = errors[0] / (objective.hi - objective.lo)
             for i, name in enumerate(objective.names):
                 step = float(np.clip(se_u[i], 1e-6, 0.25)) if np.isfinite(se_u[i]) else 0.25
                 intervals[name], profile_data[name], found = _profile(objective, i, best_u, best_chi2, step)
@@ -461,7 +462,8 @@ def fit(table, free, assume=None, *, starts: int = 4, seed: int = 0, profiles: b
                 break
             notes.append(f"a profile found a lower chi2 ({better[1]:.6g} < {best_chi2:.6g}); refitted from there")
             best_u, best_chi2, best_res = _minimise(objective, better[0])
-    return _result(objective, setup, best_u, best_chi2, best_res, ends, intervals, profile_data, notes)
+            errors = _stderr(objective, best_res)
+    return _result(objective, setup, best_u, best_chi2, errors, ends, intervals, profile_data, notes)
 
 
 def _profile(objective, i, best_u, best_chi2, step):
@@ -535,9 +537,9 @@ def _stderr(objective, res):
     return se, corr
 
 
-def _result(objective, setup, best_u, best_chi2, best_res, ends, intervals, profile_data, notes) -> FitResult:
+def _result(objective, setup, best_u, best_chi2, errors, ends, intervals, profile_data, notes) -> FitResult:
     values = objective.values(best_u)
-    se, corr = _stderr(objective, best_res)
+    se, corr = errors
     numeric, regime, out = objective.parts(values)
     params = {}
     for i, name in enumerate(objective.names):

@@ -131,12 +131,12 @@ def test_fit_json_and_netcdf_hold_values_intervals_profiles_and_units(tmp_path):
     r = fit(rise_times(tmp_path, 0.05, 3), {"e": (0.5, 0.99), "drag_prefactor": (0.05, 1.0)})
     record = json.loads(write_fit(r, tmp_path / "FIT.json").read_text())
     e = record["parameters"]["e"]
-    assert set(e) >= {"value", "ci68", "ci95", "stderr", "constrained"} and record["dof"] == 13
-    assert record["chi2"] == pytest.approx(r.chi2) and len(record["residuals"]) == 15
+    assert set(e) >= {"value", "ci68", "ci95", "stderr", "constrained"} and record["dof"] == len(DENSITY) - 2
+    assert record["chi2"] == pytest.approx(r.chi2) and len(record["residuals"]) == len(DENSITY)
     ds = xr.open_dataset(write_fit(r, tmp_path / "FIT.nc"))
     assert ds.value.sel(parameter="e") == pytest.approx(e["value"]) and ds.correlation.shape == (2, 2)
     assert ds.profile_e.attrs["units"] == "1" and ds.profile_e_delta_chi2.min() == 0
-    assert list(ds.units.values) == ["1", "1"] and ds.attrs["dof"] == 13
+    assert list(ds.units.values) == ["1", "1"] and ds.attrs["dof"] == len(DENSITY) - 2
     with pytest.raises(ParameterError, match="allowed FILE.json or FILE.nc"):
         write_fit(r, tmp_path / "FIT.txt")
 

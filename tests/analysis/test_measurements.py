@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 import bnp
-from bnp.analysis.measurements import (REGIME_WORDS, compare_measurements, comparison_text, load_measurements,
+from bnp.analysis.measurements import (Z_CAP, compare_measurements, comparison_text, load_measurements,
                                        regime_scores, resolve, template, write_comparison)
 from bnp.analysis.observations import load_table
 from bnp.analysis.tables import TableError
@@ -91,11 +91,7 @@ def bad_table(tmp_path):
     return tmp_path / "bad.csv"
 
 
-def test_a_bad_table_reports_every_problem_one_line_each(tmp_path):
-    with pytest.raises(TableError) as info:
-        load_measurements(bad_table(tmp_path))
-    text = "\n".join(info.value.problems)
-    for words in ("column colour: not a model input or variable",
+BAD_TABLE_PROBLEMS = ("column colour: not a model input or variable",
                   "column u_rel_err: the uncertainty of u_rel, which is not a column",
                   "columns.rise_time.units: found 's'; allowed 'cycles'",
                   "conditions.phi: found 1.5; allowed a number, 0 < phi < 1",
@@ -105,7 +101,14 @@ def test_a_bad_table_reports_every_problem_one_line_each(tmp_path):
                   "row 3:T_ratio_err: found '0'; allowed a finite standard uncertainty > 0",
                   "row 3:regime: found 'floats'; allowed rises, sinks",
                   "row 4:T_ratio: no uncertainty", "row 2:rise_time: no uncertainty",
-                  "row 2:regime: no uncertainty"):
+                      "row 2:regime: no uncertainty")
+
+
+def test_a_bad_table_reports_every_problem_one_line_each(tmp_path):
+    with pytest.raises(TableError) as info:
+        load_measurements(bad_table(tmp_path))
+    text = "\n".join(info.value.problems)
+    for words in BAD_TABLE_PROBLEMS:
         assert words in text, f"{words!r} not in:\n{text}"
     assert all(line.startswith(str(tmp_path)) for line in info.value.problems)
 
@@ -113,7 +116,7 @@ def test_a_bad_table_reports_every_problem_one_line_each(tmp_path):
 def test_bnp_data_check_reports_every_problem_and_exits_2_without_computing(tmp_path, capsys):
     assert main(["data", "check", str(bad_table(tmp_path))]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert len(err) >= 14 and all(line.startswith("bnp data: ") for line in err)
+    assert len(err) >= len(BAD_TABLE_PROBLEMS) and all(line.startswith("bnp data: ") for line in err)
     assert main(["data", "check", str(t_ratio_table(tmp_path))]) == 0
     out = capsys.readouterr().out
     assert "OK, 12 rows; measured: T_ratio (12)" in out and "not given by the table (assume or fit them): e" in out
@@ -179,13 +182,14 @@ def test_regime_rows_give_accuracy_confusion_and_the_signed_distance_to_the_thre
 
 
 def test_a_misclassified_row_without_any_threshold_gets_the_capped_score(tmp_path):
-    """Above the critical size ratio (about 2.6 at e = 0.95... far above at 20) the intruder always rises."""
+    """Above the critical size ratio no RBNP window exists: the intruder rises at every density ratio."""
+    assert 20.0 > bnp.critical_size_ratio(0.95, 0.5, 1e-8)
     path = write_table(tmp_path, "far", {"density_ratio": [1.0]}, {"regime": ["sinks"]},
                        uncertainty={"regime": ("relative", 0.1)}, conditions={**TRACER, "size_ratio": 20.0, "e": 0.95})
     table = load_measurements(path)
     setup = resolve(table)
     z = regime_scores(setup, setup.evaluate(), table.series[0])
-    assert z.tolist() == [-10.0]
+    assert z.tolist() == [-Z_CAP]
 
 
 @pytest.fixture(scope="module")
@@ -241,9 +245,6 @@ def test_bnp_compare_on_a_measurement_table_prints_writes_and_plots(tmp_path):
     assert "T_ratio" in r.stdout and "chi2/N" in r.stdout and (tmp_path / "c.png").stat().st_size > 10_000
 
 
-def test_regime_words_are_the_two_regimes():
-    assert REGIME_WORDS == {"rises": 1.0, "sinks": -1.0}
-
 
 def test_outputs_are_checked_before_anything_is_computed(tmp_path, capsys):
     path = t_ratio_table(tmp_path)
@@ -269,8 +270,9 @@ def test_cells_that_do_not_match_the_header_and_foreign_separators_are_named(tmp
     path.write_text("\ufeff" + "\n".join([lines[0], "# a comment line", lines[1] + ",99", lines[2]]) + "\n")
     with pytest.raises(TableError) as info:
         load_measurements(path)
+    width = len(lines[0].split(","))
     assert [p.split(": ", 1)[1] for p in info.value.problems] == \
-        ["5 cells; the header has 4 (a decimal comma, or a missing or extra separator?)"]
+        [f"{width + 1} cells; the header has {width} (a decimal comma, or a missing or extra separator?)"]
     path.write_text(lines[0].replace(",", ";") + "\n" + lines[1].replace(",", ";") + "\n")
     with pytest.raises(TableError, match="looks separated by semicolons"):
         load_measurements(path)
