@@ -24,7 +24,7 @@ def write_atomic(path, write) -> Path:
     path : str or path-like
         The file.
     write : callable
-        ``write(tmp_path)`` writes the whole content to ``tmp_path`` (a :class:`pathlib.Path`).
+        ``write(tmp_path)`` writes the whole content to ``tmp_path`` (a ``pathlib.Path``).
 
     Returns
     -------

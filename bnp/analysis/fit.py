@@ -574,7 +574,7 @@ def interval_text(parameter: dict, level: str) -> str:
     Parameters
     ----------
     parameter : dict
-        One entry of :attr:`FitResult.parameters` (or of FIT.json's ``parameters``).
+        One entry of the ``parameters`` of a :class:`FitResult` (or of FIT.json's ``parameters``).
     level : {"ci68", "ci95"}
         The interval.
 

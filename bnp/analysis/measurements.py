@@ -773,9 +773,9 @@ def score(setup: Setup, outputs: dict, values=None, distances: bool = True, inpu
     Returns
     -------
     rows : list of dict
-        As :attr:`Comparison.rows`.
+        As the ``rows`` of a :class:`Comparison`.
     summary : dict
-        As :attr:`Comparison.summary`.
+        As its ``summary``.
     """
     rows, summary = [], {}
     shown = [name for name, v in setup.inputs.items()
